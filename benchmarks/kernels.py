@@ -1,0 +1,58 @@
+"""ns per bead-step of each integrator on the paper's chain (N=1500, dt=1e-8).
+
+Run: python benchmarks/kernels.py [--steps 100000] [--repeat 5]
+
+Prints the median over repetitions of wall time / (N x steps) with the front-following
+window off (every bead computed) and on, with subnormal flushing on and off, for each
+integrator. Samples are taken every 1e-7 s as in a normal run.
+"""
+
+import argparse
+import platform
+import statistics
+import time
+
+import granchain as gc
+
+
+def cpu_model() -> str:
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def ns_per_bead_step(integrator, steps, window, flush, repeat):
+    chain = gc.Chain()
+    dt = 1e-8
+    gc.simulate(chain, t_end=100 * dt, dt=dt, integrator=integrator, snapshots=[])  # compile
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = gc.simulate(chain, t_end=steps * dt, dt=dt, integrator=integrator, snapshots=[],
+                          window=window, flush_subnormals=flush)
+        times.append(res.diagnostics["run_s"])
+        del t0
+    return statistics.median(times) / (chain.n * steps) * 1e9
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--steps", type=int, default=100_000)
+    p.add_argument("--repeat", type=int, default=5)
+    p.add_argument("--integrators", default="verlet,rk4,gear5")
+    args = p.parse_args()
+    print(f"CPU: {cpu_model()}; N=1500, dt=1e-8, {args.steps} steps, median of {args.repeat}")
+    print(f"{'integrator':<8} {'window off':>11} {'window on':>10} {'off, no FTZ':>12}")
+    for name in args.integrators.split(","):
+        off = ns_per_bead_step(name, args.steps, False, True, args.repeat)
+        on = ns_per_bead_step(name, args.steps, True, True, args.repeat)
+        raw = ns_per_bead_step(name, args.steps, False, False, args.repeat)
+        print(f"{name:<8} {off:>9.3f}ns {on:>8.3f}ns {raw:>10.3f}ns")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,34 @@
+"""The one kernel that assembles bead accelerations from a pointwise contact law."""
+
+from numba import njit
+
+from .laws import contact_force
+
+
+@njit(cache=True)
+def accelerations(law, u, inv_mass, acc, lo, hi):
+    """acc[i] = (F(u[i-1]-u[i]) - F(u[i]-u[i+1])) / m_i for lo <= i < hi [m/s^2].
+
+    Bead 0 has no left neighbour and bead N-1 no right one (free end). Entries outside
+    [lo, hi) are not touched, so a held bead (lo = 1) keeps acc = 0.
+    """
+    n = u.size
+    if lo <= 0 and n > 1:
+        acc[0] = -contact_force(law, u[0] - u[1]) * inv_mass[0]
+    start = max(lo, 1)
+    end = min(hi, n - 1)
+    if end > start:
+        # loops over slices: numba cannot prove a runtime index range non-negative and
+        # would keep a wraparound branch in the loop, which stops vectorisation
+        mid = u[start:end]
+        right = u[start + 1:end + 1]
+        out = acc[start:end]
+        im = inv_mass[start:end]
+        # each contact force once: the right force of bead i is the left force of i+1
+        f_left = contact_force(law, u[start - 1] - u[start])
+        for j in range(out.size):
+            f_right = contact_force(law, mid[j] - right[j])
+            out[j] = (f_left - f_right) * im[j]
+            f_left = f_right
+    if hi >= n and n - 1 >= start:
+        acc[n - 1] = contact_force(law, u[n - 2] - u[n - 1]) * inv_mass[n - 1]

@@ -1,0 +1,247 @@
+"""Fixed-step integrators for m u'' = F(u): one ``step`` each, and one loop for all.
+
+An integrator is a NamedTuple whose type selects the compiled ``step``; its state is a
+2D array ``y[row, bead]`` (rows listed per integrator below) and ``work`` is scratch
+space the step may overwrite. Beads ``lo <= i < hi`` are advanced; every other bead is
+left untouched, which is how a held bead (lo = 1) and the front-following window
+(hi < N, beyond which the state is exactly zero) are realised.
+"""
+
+from typing import NamedTuple
+
+from numba import njit
+from numba.extending import overload
+
+from .forces import accelerations
+from .fpenv import enter_flush_to_zero, leave_flush_to_zero
+from .observe import N_FIELDS, observe
+
+GEAR5_CORRECTOR = (3.0 / 16.0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0)
+
+
+class Verlet(NamedTuple):
+    """Velocity Verlet. y rows: u [m], v [m/s], a [m/s^2]. work: unused."""
+
+    dt: float
+
+
+class RK4(NamedTuple):
+    """Classical 4th-order Runge-Kutta on (u, v). y rows: u, v.
+
+    work rows: stage acceleration, stage u, stage v, sum of u-slopes, sum of v-slopes.
+    """
+
+    dt: float
+
+
+class Gear5(NamedTuple):
+    """Gear's 5th-order predictor-corrector for second-order equations.
+
+    y rows: the six scaled derivatives r_k = dt^k / k! d^k u/dt^k, k = 0..5 [m].
+    work rows: acceleration at the predicted positions.
+    """
+
+    dt: float
+
+
+# Steps loop over slices [lo:hi] of the rows (see forces.accelerations: vectorisation).
+@njit(cache=True)
+def verlet_step(integrator, law, y, work, inv_mass, lo, hi):
+    dt = integrator.dt
+    half = 0.5 * dt
+    u = y[0][lo:hi]
+    v = y[1][lo:hi]
+    a = y[2][lo:hi]
+    for i in range(u.size):
+        vi = v[i] + half * a[i]
+        v[i] = vi
+        u[i] += dt * vi
+    accelerations(law, y[0], inv_mass, y[2], lo, hi)
+    for i in range(u.size):
+        v[i] += half * a[i]
+
+
+@njit(cache=True)
+def rk4_step(integrator, law, y, work, inv_mass, lo, hi):
+    dt = integrator.dt
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    u = y[0][lo:hi]
+    v = y[1][lo:hi]
+    a = work[0][lo:hi]
+    us = work[1][lo:hi]
+    vs = work[2][lo:hi]
+    su = work[3][lo:hi]
+    sv = work[4][lo:hi]
+    # stage 1: slopes (v, a(u))
+    accelerations(law, y[0], inv_mass, work[0], lo, hi)
+    for i in range(u.size):
+        su[i] = v[i]
+        sv[i] = a[i]
+        us[i] = u[i] + half * v[i]
+        vs[i] = v[i] + half * a[i]
+    # stage 2
+    accelerations(law, work[1], inv_mass, work[0], lo, hi)
+    for i in range(u.size):
+        su[i] += 2.0 * vs[i]
+        sv[i] += 2.0 * a[i]
+        us[i] = u[i] + half * vs[i]
+        vs[i] = v[i] + half * a[i]
+    # stage 3
+    accelerations(law, work[1], inv_mass, work[0], lo, hi)
+    for i in range(u.size):
+        su[i] += 2.0 * vs[i]
+        sv[i] += 2.0 * a[i]
+        us[i] = u[i] + dt * vs[i]
+        vs[i] = v[i] + dt * a[i]
+    # stage 4
+    accelerations(law, work[1], inv_mass, work[0], lo, hi)
+    for i in range(u.size):
+        u[i] += sixth * (su[i] + vs[i])
+        v[i] += sixth * (sv[i] + a[i])
+
+
+@njit(cache=True)
+def gear5_step(integrator, law, y, work, inv_mass, lo, hi):
+    c0, c1, c2, c3, c4, c5 = GEAR5_CORRECTOR
+    h2 = 0.5 * integrator.dt * integrator.dt
+    r0 = y[0][lo:hi]
+    r1 = y[1][lo:hi]
+    r2 = y[2][lo:hi]
+    r3 = y[3][lo:hi]
+    r4 = y[4][lo:hi]
+    r5 = y[5][lo:hi]
+    a = work[0][lo:hi]
+    # predictor: Taylor series, i.e. the Pascal-triangle matrix on scaled derivatives
+    for i in range(r0.size):
+        x5 = r5[i]
+        x4 = r4[i]
+        x3 = r3[i]
+        x2 = r2[i]
+        r0[i] += r1[i] + x2 + x3 + x4 + x5
+        r1[i] += 2.0 * x2 + 3.0 * x3 + 4.0 * x4 + 5.0 * x5
+        r2[i] = x2 + 3.0 * x3 + 6.0 * x4 + 10.0 * x5
+        r3[i] = x3 + 4.0 * x4 + 10.0 * x5
+        r4[i] = x4 + 5.0 * x5
+    accelerations(law, y[0], inv_mass, work[0], lo, hi)
+    # corrector: the mismatch between the force and the predicted r2
+    for i in range(r0.size):
+        corr = h2 * a[i] - r2[i]
+        r0[i] += c0 * corr
+        r1[i] += c1 * corr
+        r2[i] += c2 * corr
+        r3[i] += c3 * corr
+        r4[i] += c4 * corr
+        r5[i] += c5 * corr
+
+
+@njit(cache=True)
+def extend_active(y, active):
+    """Smallest index >= active beyond which every row of y is exactly zero."""
+    n = y.shape[1]
+    rows = y.shape[0]
+    while active < n:
+        nonzero = False
+        for r in range(rows):
+            if y[r, active] != 0.0:
+                nonzero = True
+                break
+        if not nonzero:
+            break
+        active += 1
+    return active
+
+
+def step(integrator, law, y, work, inv_mass, lo, hi):
+    """Advance beads [lo, hi) by one time step (compiled only)."""
+    raise NotImplementedError
+
+
+def reach(integrator):
+    """Beads beyond the last nonzero one that one step can disturb, plus one (compiled)."""
+    raise NotImplementedError
+
+
+# The impls call the step kernels by their global names: numba then emits direct,
+# inlinable calls (a kernel held in a variable would become an indirect call).
+@overload(step)
+def _step(integrator, law, y, work, inv_mass, lo, hi):
+    cls = integrator.instance_class
+    if cls is Verlet:
+        def impl(integrator, law, y, work, inv_mass, lo, hi):
+            verlet_step(integrator, law, y, work, inv_mass, lo, hi)
+        return impl
+    if cls is RK4:
+        def impl(integrator, law, y, work, inv_mass, lo, hi):
+            rk4_step(integrator, law, y, work, inv_mass, lo, hi)
+        return impl
+    if cls is Gear5:
+        def impl(integrator, law, y, work, inv_mass, lo, hi):
+            gear5_step(integrator, law, y, work, inv_mass, lo, hi)
+        return impl
+    return None
+
+
+@overload(reach)
+def _reach(integrator):
+    # One force evaluation moves the disturbance by one bead; RK4 chains two in a step.
+    # One bead of margin: computing zeros costs no bit.
+    if integrator.instance_class is RK4:
+        return lambda integrator: 3
+    if integrator.instance_class in (Verlet, Gear5):
+        return lambda integrator: 2
+    return None
+
+
+@njit(cache=True)
+def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, step0, n_steps,
+                stride, samples, n_samples, v_scale, obs_params, flush):
+    """Advance ``n_steps`` steps from step number ``step0``; observe every ``stride`` steps.
+
+    The one loop of granchain, for every integrator and contact law (their types select
+    the compiled step and force). Observations go to ``samples[n_samples, :]`` onwards
+    (fields: observe.FIELDS). With ``window`` only beads below ``active + reach`` are
+    computed; ``active`` (one past the last bead whose state is nonzero) is updated after
+    each step.
+
+    Returns (step, active, n_samples, status): status 0 ok, else the fault code of
+    :func:`observe`, in which case the loop stopped at that sample.
+    """
+    old = enter_flush_to_zero(flush)
+    n = y.shape[1]
+    dt = integrator.dt
+    margin = reach(integrator)
+    step_no = step0
+    status = 0
+    for _ in range(n_steps):
+        hi = min(n, active + margin) if window else n
+        step(integrator, law, y, work, inv_mass, lo, hi)
+        step_no += 1
+        if window:
+            active = extend_active(y, active)
+        if step_no % stride == 0:
+            row = samples[n_samples]
+            row[0] = step_no * dt
+            status = observe(law, y[0], y[1], v_scale, mass, lo, active if window else n,
+                             obs_params, row)
+            n_samples += 1
+            if status != 0:
+                break
+    leave_flush_to_zero(old)
+    return step_no, active, n_samples, status
+
+
+@njit(cache=True)
+def observe_now(law, y, mass, lo, hi, v_scale, obs_params, row, flush):
+    """One observation outside the loop (e.g. at t = 0), under the same FP environment."""
+    old = enter_flush_to_zero(flush)
+    status = observe(law, y[0], y[1], v_scale, mass, lo, hi, obs_params, row)
+    leave_flush_to_zero(old)
+    return status
+
+
+STATE_ROWS = {Verlet: 3, RK4: 2, Gear5: 6}
+WORK_ROWS = {Verlet: 1, RK4: 5, Gear5: 1}
+
+__all__ = ["Verlet", "RK4", "Gear5", "run_segment", "observe_now", "extend_active",
+           "STATE_ROWS", "WORK_ROWS", "N_FIELDS"]

@@ -1,0 +1,295 @@
+"""Configuration: the chain (what is simulated) and the run (how), validated on creation.
+
+Every quantity is in SI units. A configuration file is TOML with the sections ``[chain]``
+and ``[run]``; each key is a field below. Invalid input raises :class:`ConfigError` with a
+one-line message naming the parameter, the value and the allowed range.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+import tomllib
+import warnings
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from .contact import BilinearContact
+from .errors import ConfigError
+
+INTEGRATOR_NAMES = ("verlet", "rk4", "gear5")
+
+#: delta0 above this fraction of R draws a warning: a linear contact spring is a
+#: small-strain model (overlap << radius); at delta0 = 0.2 R the contact radius
+#: sqrt(R delta0) is already ~0.45 R, far outside it.
+DELTA0_WARN_FRACTION = 0.2
+
+
+def _allowed(field) -> str:
+    extra = field.json_schema_extra or {}
+    return extra.get("allowed", "")
+
+
+def _format_error(model: type[BaseModel], section: str, err: ValidationError) -> str:
+    first = err.errors()[0]
+    loc = [str(p) for p in first["loc"]]
+    key = loc[0] if loc else ""
+    name = f"{section}.{'.'.join(loc)}" if loc else section
+    if first["type"] == "extra_forbidden":
+        close = difflib.get_close_matches(key, list(model.model_fields), n=1)
+        hint = f"; did you mean '{section}.{close[0]}'?" if close else ""
+        known = ", ".join(model.model_fields)
+        return f"unknown parameter '{name}'{hint} (known in [{section}]: {known})"
+    value = first.get("input")
+    field = model.model_fields.get(key)
+    allowed = _allowed(field) if field is not None else ""
+    msg = first["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    shown = "missing" if first["type"] == "missing" else repr(value)
+    rng = f"; allowed: {allowed}" if allowed else ""
+    return f"invalid {name} = {shown}: {msg}{rng}"
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
+                              validate_default=True)
+    _section = ""
+
+    def __init__(self, **data: Any):
+        try:
+            super().__init__(**data)
+        except ValidationError as err:
+            raise ConfigError(_format_error(type(self), self._section, err)) from None
+
+    def as_dict(self) -> dict[str, Any]:
+        return self.model_dump(mode="json")
+
+
+def _f(default, description, allowed, **kw):
+    return Field(default, description=description, json_schema_extra={"allowed": allowed}, **kw)
+
+
+class Chain(_Section):
+    """A chain of N equal beads, initially just touching, with bilinear contacts.
+
+    Bead i (0-based) rests at x_i0 = (2i+1) R [m]; u_i is its displacement [m]. With the
+    default ``left_end="held"`` bead 0 is held at u_0 = delta0 for all t, which presses it
+    delta0 into bead 1 (the shock); all other beads start at rest at u = 0; the right end
+    is free.
+
+    Example:
+        >>> chain = Chain(n=1500, radius=5e-3, density=1.9e3, stiffness=1e7, delta0=5e-4)
+        >>> round(chain.sound_speed, 2)
+        1002.59
+    """
+
+    _section = "chain"
+    n: int = _f(1500, "number of beads N", "integer >= 2", ge=2)
+    radius: float = _f(5e-3, "bead radius R [m]", "finite, > 0 [m]", gt=0)
+    density: float = _f(1.9e3, "bead density rho [kg/m^3]", "finite, > 0 [kg/m^3]", gt=0)
+    stiffness: float = _f(1e7, "contact stiffness k in compression [N/m]", "finite, > 0 [N/m]",
+                          gt=0)
+    delta0: float = _f(5e-4, "initial overlap of beads 0 and 1, the shock [m]",
+                       "0 <= delta0 < 2*radius [m]", ge=0)
+    traction_ratio: float = _f(0.0, "stiffness in traction over stiffness in compression, r",
+                               "0 <= r <= 1 (0: no tension, 1: harmonic)", ge=0, le=1)
+    left_end: Literal["held", "free"] = _f(
+        "held", "bead 0 held at u0 = delta0 ('held', the paper) or free ('free')",
+        "'held' or 'free'")
+
+    @field_validator("n", mode="before")
+    @classmethod
+    def _integral(cls, value):
+        if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
+            raise ValueError("must be an integer")
+        return value
+
+    def model_post_init(self, _context) -> None:
+        if not self.delta0 < 2 * self.radius:
+            raise ConfigError(f"invalid chain.delta0 = {self.delta0!r}: must be below "
+                              f"2*radius = {2 * self.radius!r}; allowed: "
+                              "0 <= delta0 < 2*radius [m]")
+        if self.delta0 > DELTA0_WARN_FRACTION * self.radius:
+            warnings.warn(f"chain.delta0 = {self.delta0} m exceeds {DELTA0_WARN_FRACTION} R: "
+                          "a linear contact is a small-overlap model", stacklevel=3)
+
+    @property
+    def mass(self) -> float:
+        """Bead mass m = rho 4/3 pi R^3 [kg]."""
+        return self.density * 4.0 / 3.0 * math.pi * self.radius**3
+
+    @property
+    def contact(self) -> BilinearContact:
+        return BilinearContact(self.stiffness, self.traction_ratio)
+
+    @property
+    def sound_speed(self) -> float:
+        """Long-wave sound speed c_s = 2R sqrt(k/m) of the compressed chain [m/s]."""
+        return 2.0 * self.radius * math.sqrt(self.stiffness / self.mass)
+
+    @property
+    def omega_max(self) -> float:
+        """Highest angular frequency of the chain, 2 sqrt(k_max/m) [rad/s]."""
+        return 2.0 * math.sqrt(self.contact.max_stiffness / self.mass)
+
+    def rest_positions(self):
+        """x_i0 = (2i+1) R [m], shape [n]."""
+        import numpy as np
+
+        return (2.0 * np.arange(self.n) + 1.0) * self.radius
+
+
+class Run(_Section):
+    """How a chain is simulated and what is observed (times in seconds)."""
+
+    _section = "run"
+    t_end: float = _f(1.4e-2, "simulated time [s]", "finite, > 0 [s]", gt=0)
+    dt: float = _f(1e-8, "time step [s]", "finite, > 0 [s], below the stability limit", gt=0)
+    integrator: Literal["verlet", "rk4", "gear5"] = _f(
+        "gear5", "time integrator", "'verlet', 'rk4' or 'gear5'")
+    snapshots: list[float] = _f([6e-3, 1e-2, 1.4e-2], "times of the u and v snapshots [s]",
+                                "list of times in [0, t_end] [s]")
+    sample_every: float = _f(1e-7, "interval of the energy and front samples [s]",
+                             "finite, > 0 [s], a multiple of dt", gt=0)
+    record_contacts: bool = _f(False, "record the contact map", "true or false")
+    contacts_every: float = _f(1e-5, "interval of the contact map [s]",
+                               "finite, > 0 [s], a multiple of dt", gt=0)
+    contacts_first: int = _f(100, "number of contacts in the contact map (from the left)",
+                             "integer >= 1", ge=1)
+    front_threshold: float = _f(1e-2, "front edge: beads faster than this fraction of A",
+                                "0 < value < 1", gt=0, lt=1)
+    leading_threshold: float = _f(1e-6, "leading bead: right-most |v| above this fraction of A",
+                                  "0 < value < 1", gt=0, lt=1)
+    window: bool = _f(True, "compute only the beads the disturbance has reached",
+                      "true or false")
+    flush_subnormals: bool = _f(True, "flush numbers below 2.2e-308 to zero in kernels",
+                                "true or false")
+    max_energy_error: float = _f(1e-3, "stop when the relative energy error exceeds this",
+                                 "finite, > 0", gt=0)
+
+    @field_validator("contacts_first", mode="before")
+    @classmethod
+    def _integral(cls, value):
+        if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
+            raise ValueError("must be an integer")
+        return value
+
+    def model_post_init(self, _context) -> None:
+        for name in ("sample_every", "contacts_every"):
+            _check_multiple(name, getattr(self, name), self.dt)
+        for t in self.snapshots:
+            if not (0.0 <= t <= self.t_end * (1 + 1e-12)):
+                raise ConfigError(f"invalid run.snapshots entry {t!r}: outside [0, t_end]; "
+                                  f"allowed: times in [0, {self.t_end!r}] [s]")
+        if self.dt > self.t_end:
+            raise ConfigError(f"invalid run.dt = {self.dt!r}: longer than run.t_end = "
+                              f"{self.t_end!r}; allowed: 0 < dt <= t_end [s]")
+
+    @property
+    def n_steps(self) -> int:
+        return int(round(self.t_end / self.dt))
+
+
+def _check_multiple(name: str, value: float, dt: float) -> None:
+    ratio = value / dt
+    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio):
+        raise ConfigError(f"invalid run.{name} = {value!r}: not a whole multiple of "
+                          f"dt = {dt!r}; allowed: k*dt for an integer k >= 1 [s]")
+
+
+class Config(BaseModel):
+    """A whole configuration file: ``[chain]`` and ``[run]``."""
+
+    model_config = ConfigDict(frozen=True)
+    chain: Chain = Field(default_factory=Chain)
+    run: Run = Field(default_factory=Run)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"chain": self.chain.as_dict(), "run": self.run.as_dict()}
+
+    def to_json(self) -> str:
+        return json.dumps(self.as_dict(), sort_keys=True)
+
+
+SECTIONS: dict[str, type[_Section]] = {"chain": Chain, "run": Run}
+
+
+def parse_value(text: str) -> Any:
+    """A --set value: a TOML literal (1e7, true, [1e-3, 2e-3], "gear5") or a bare word."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    """Apply ``section.key=value`` strings to a configuration dictionary (a copy)."""
+    out = {k: dict(v) if isinstance(v, dict) else v for k, v in data.items()}
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"invalid --set '{item}': expected section.key=value, "
+                              "e.g. chain.stiffness=1e8")
+        key, _, text = item.partition("=")
+        section, dot, name = key.strip().partition(".")
+        if not dot or not name:
+            raise ConfigError(f"invalid --set '{item}': expected section.key=value with "
+                              f"section one of {', '.join(SECTIONS)}")
+        out.setdefault(section, {})
+        if not isinstance(out[section], dict):
+            raise ConfigError(f"invalid --set '{item}': '{section}' is not a section")
+        out[section][name] = parse_value(text.strip())
+    return out
+
+
+def config_from_dict(data: dict[str, Any]) -> Config:
+    """Validate a configuration dictionary ({'chain': {...}, 'run': {...}})."""
+    for section, body in data.items():
+        if section not in SECTIONS:
+            close = difflib.get_close_matches(section, list(SECTIONS), n=1)
+            hint = f"; did you mean [{close[0]}]?" if close else ""
+            raise ConfigError(f"unknown section [{section}]{hint} "
+                              f"(known: {', '.join(f'[{s}]' for s in SECTIONS)})")
+        if not isinstance(body, dict):
+            raise ConfigError(f"invalid [{section}]: expected a table of key = value")
+    chain = Chain(**data.get("chain", {}))
+    run = Run(**data.get("run", {}))
+    check_compatible(chain, run)
+    return Config(chain=chain, run=run)
+
+
+def load_config(path: str | Path | None = None, overrides: list[str] | None = None) -> Config:
+    """Read a TOML file (None: the built-in defaults) and apply ``--set`` overrides."""
+    data: dict[str, Any] = {}
+    if path is not None:
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as err:
+            raise ConfigError(f"cannot read configuration file '{path}': {err.strerror}") from None
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as err:
+            raise ConfigError(f"malformed TOML in '{path}': {err}") from None
+    return config_from_dict(apply_overrides(data, overrides or []))
+
+
+def stability_limit(integrator: str) -> float:
+    """Largest omega*dt for which the integrator is stable on a harmonic oscillator."""
+    from .integrate import INTEGRATORS
+
+    return INTEGRATORS[integrator].stability
+
+
+def check_compatible(chain: Chain, run: Run) -> None:
+    """Cross-checks between chain and run: the time step against the stiffest spring."""
+    limit = min(2.0, stability_limit(run.integrator))
+    dt_max = limit / chain.omega_max
+    if run.dt >= dt_max:
+        raise ConfigError(
+            f"invalid run.dt = {run.dt!r}: above the stability limit of {run.integrator} for "
+            f"this chain, {limit:.3g}/omega_max = {dt_max:.4g} s (omega_max = 2 sqrt(k/m) = "
+            f"{chain.omega_max:.5g} rad/s); allowed: 0 < dt < {dt_max:.4g} [s]")

@@ -1,0 +1,60 @@
+"""Contact laws: the pointwise force and energy of one contact, in plain numpy.
+
+``delta`` is the overlap of two neighbours, delta_{i,i+1} = u_i - u_{i+1} [m], positive
+when they are pressed together. Each law here has a compiled twin in
+:mod:`granchain._kernels.laws` selected through :meth:`kernel_law`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._kernels.laws import BilinearLaw
+
+
+@dataclass(frozen=True)
+class BilinearContact:
+    """Linear spring of stiffness k in compression and r k in traction.
+
+    .. math::  F(\\delta) = k\\,\\delta\\,\\theta(\\delta) + r\\,k\\,\\delta\\,\\theta(-\\delta),
+               \\qquad E(\\delta) = \\tfrac12 k \\delta^2 (\\delta>0), \\tfrac12 r k \\delta^2 (\\delta<0)
+
+    r = 0 is the no-tension chain of Hascoet, Herrmann & Loreto; r = 1 the harmonic chain.
+
+    Args:
+        stiffness: k [N/m].
+        traction_ratio: r in [0, 1] (dimensionless).
+    """
+
+    stiffness: float
+    traction_ratio: float
+
+    def force(self, delta):
+        """Repulsive force [N] for overlap ``delta`` [m] (array or scalar)."""
+        delta = np.asarray(delta, dtype=np.float64)
+        return self.stiffness * (np.maximum(delta, 0.0) + self.traction_ratio * np.minimum(delta, 0.0))
+
+    def energy(self, delta):
+        """Elastic energy [J] stored at overlap ``delta`` [m]."""
+        delta = np.asarray(delta, dtype=np.float64)
+        ratio = np.where(delta > 0.0, 1.0, self.traction_ratio)
+        return 0.5 * self.stiffness * ratio * delta * delta
+
+    def stiffness_at(self, delta, rate=0.0, accel=0.0):
+        """dF/d(delta) [N/m]. At delta == 0 (the kink) the branch the contact is heading
+        into is taken: the sign of d(delta)/dt, then of d2(delta)/dt2, compression if
+        both vanish."""
+        delta, rate, accel = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64)
+                                                   for x in (delta, rate, accel)))
+        heading = np.where(delta != 0.0, delta, np.where(rate != 0.0, rate, accel))
+        return np.where(heading >= 0.0, self.stiffness, self.traction_ratio * self.stiffness)
+
+    @property
+    def max_stiffness(self) -> float:
+        """The stiffest branch [N/m]: sets the highest frequency 2 sqrt(k_max/m)."""
+        return self.stiffness * max(1.0, self.traction_ratio)
+
+    def kernel_law(self) -> BilinearLaw:
+        return BilinearLaw(float(self.stiffness), float(self.traction_ratio))

@@ -1,0 +1,101 @@
+"""Plain-numpy twins of the compiled kernels, written for clarity, used as test oracles.
+
+Each function mirrors one kernel of :mod:`granchain._kernels` but returns new arrays
+instead of writing in place. ``law`` is a :class:`granchain.contact.BilinearContact`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._kernels.steppers import GEAR5_CORRECTOR
+
+
+def accelerations(law, u, inv_mass, lo=1, hi=None):
+    """a_i = (F(u_{i-1} - u_i) - F(u_i - u_{i+1})) / m_i on [lo, hi), zero elsewhere."""
+    n = u.size
+    hi = n if hi is None else hi
+    f = law.force(u[:-1] - u[1:])  # f[j]: contact between beads j and j+1
+    left = np.concatenate(([0.0], f))
+    right = np.concatenate((f, [0.0]))
+    a = np.zeros(n)
+    a[lo:hi] = ((left - right) * inv_mass)[lo:hi]
+    return a
+
+
+def verlet_step(dt, law, y, inv_mass, lo=1, hi=None):
+    u, v, a = (row.copy() for row in y)
+    s = slice(lo, hi)
+    v[s] += 0.5 * dt * a[s]
+    u[s] += dt * v[s]
+    a = accelerations(law, u, inv_mass, lo, hi)
+    v[s] += 0.5 * dt * a[s]
+    return np.array([u, v, a])
+
+
+def rk4_step(dt, law, y, inv_mass, lo=1, hi=None):
+    u, v = y[0].copy(), y[1].copy()
+    s = slice(lo, hi)
+
+    def slope(uu, vv):
+        return vv, accelerations(law, uu, inv_mass, lo, hi)
+
+    def shifted(base, incr, h):
+        out = base.copy()
+        out[s] += h * incr[s]
+        return out
+
+    k1u, k1v = slope(u, v)
+    k2u, k2v = slope(shifted(u, k1u, dt / 2), shifted(v, k1v, dt / 2))
+    k3u, k3v = slope(shifted(u, k2u, dt / 2), shifted(v, k2v, dt / 2))
+    k4u, k4v = slope(shifted(u, k3u, dt), shifted(v, k3v, dt))
+    u[s] += dt / 6 * (k1u + 2 * k2u + 2 * k3u + k4u)[s]
+    v[s] += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)[s]
+    return np.array([u, v])
+
+
+#: Predictor: r(t+dt) = P r(t), P[i, j] = binomial(j, i) on scaled derivatives.
+PASCAL = np.array([[1, 1, 1, 1, 1, 1],
+                   [0, 1, 2, 3, 4, 5],
+                   [0, 0, 1, 3, 6, 10],
+                   [0, 0, 0, 1, 4, 10],
+                   [0, 0, 0, 0, 1, 5],
+                   [0, 0, 0, 0, 0, 1]], dtype=np.float64)
+
+
+def gear5_step(dt, law, y, inv_mass, lo=1, hi=None):
+    s = slice(lo, hi)
+    r = y.copy()
+    r[:, s] = PASCAL @ y[:, s]
+    a = accelerations(law, r[0], inv_mass, lo, hi)
+    corr = 0.5 * dt * dt * a[s] - r[2, s]
+    r[:, s] += np.asarray(GEAR5_CORRECTOR)[:, None] * corr[None, :]
+    return r
+
+
+def observe(law, u, v, mass, lo, front_threshold, leading_threshold, e0):
+    """The observation fields of :mod:`granchain.observe` for one state, as a dict."""
+    energy = float(np.sum(0.5 * mass * v * v) + np.sum(law.energy(u[:-1] - u[1:])))
+    out = {"energy": energy, "energy_error": abs(energy - e0) / (e0 if e0 > 0 else 1.0)}
+    i_max = lo + int(np.argmax(v[lo:]))
+    amp = v[i_max]
+    if not amp > 0:
+        return out | {"front_amplitude": 0.0, "front_index": -1, "front_width": 0,
+                      "leading_index": -1, "front_centroid": np.nan, "front_energy": 0.0}
+    fast = v > front_threshold * amp
+    left = i_max
+    while left - 1 >= lo and fast[left - 1]:
+        left -= 1
+    right = i_max
+    while right + 1 < v.size and fast[right + 1]:
+        right += 1
+    idx = np.arange(left, right + 1)
+    beyond = np.nonzero(np.abs(v[right + 1:]) > leading_threshold * amp)[0]
+    leading = right + 1 + beyond[-1] if beyond.size else right
+    contacts = np.arange(max(left - 1, 0), min(right + 1, u.size - 1))
+    front_energy = float(np.sum(0.5 * mass[idx] * v[idx] ** 2)
+                         + np.sum(law.energy(u[contacts] - u[contacts + 1])))
+    return out | {"front_amplitude": float(amp), "front_index": i_max,
+                  "front_width": right - left + 1, "leading_index": int(leading),
+                  "front_centroid": float(np.sum(idx * v[idx]) / np.sum(v[idx])),
+                  "front_energy": front_energy}

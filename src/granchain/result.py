@@ -1,0 +1,180 @@
+"""Results: one run = one xarray Dataset = one NetCDF4/HDF5 file.
+
+The dataset carries the parameters it was made with (``config_json`` and one attribute per
+parameter), granchain's version, the run's status and message, and diagnostics. Its time
+axes are explicit coordinates (no fixed step is assumed). All values are SI.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from .config import Chain, Config, Run
+from .observe import SAMPLE_VARIABLES
+
+ENGINE = "h5netcdf"
+
+
+def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, status,
+                  message, diagnostics) -> xr.Dataset:
+    t = samples[:, 0]
+    data_vars: dict[str, Any] = {}
+    for col, name in enumerate(fields[1:], start=1):
+        long_name, units, dtype = SAMPLE_VARIABLES[name]
+        data_vars[name] = ("t", samples[:, col].astype(dtype),
+                           {"long_name": long_name, "units": units})
+    snap_t, snap_u, snap_v = snaps
+    data_vars["u"] = (("t_snap", "bead"), snap_u,
+                      {"long_name": "bead displacement from the touching position", "units": "m"})
+    data_vars["v"] = (("t_snap", "bead"), snap_v,
+                      {"long_name": "bead velocity", "units": "m s-1"})
+    coords: dict[str, Any] = {
+        "t": ("t", t, {"long_name": "time of the sample", "units": "s"}),
+        "t_snap": ("t_snap", snap_t, {"long_name": "time of the snapshot", "units": "s"}),
+        "bead": ("bead", np.arange(chain.n), {"long_name": "bead index i", "units": "1"}),
+        "x0": ("bead", chain.rest_positions(),
+               {"long_name": "rest position x_i0 = (2i+1)R", "units": "m"}),
+    }
+    if contacts is not None:
+        contact_t, contact_map = contacts
+        coords["t_contact"] = ("t_contact", contact_t,
+                               {"long_name": "time of the contact map row", "units": "s"})
+        coords["contact"] = ("contact", np.arange(contact_map.shape[1]),
+                             {"long_name": "contact j, between beads j and j+1", "units": "1"})
+        data_vars["contact"] = (("t_contact", "contact"), contact_map,
+                                {"long_name": "contact compressed (1) or open (0)",
+                                 "units": "1"})
+    config = Config(chain=chain, run=run)
+    attrs: dict[str, Any] = {
+        "title": "granchain simulation of a one-dimensional granular chain",
+        "Conventions": "SI units throughout",
+        "granchain_version": diagnostics["granchain_version"],
+        "created": datetime.now(UTC).isoformat(timespec="seconds"),
+        "status": status,
+        "message": message,
+        "integrator": run.integrator,
+        "dt": run.dt,
+        "config_json": config.to_json(),
+        "chain_mass": chain.mass,
+        "chain_sound_speed": chain.sound_speed,
+    }
+    for section, body in config.as_dict().items():
+        for key, value in body.items():
+            attrs[f"{section}_{key}"] = _attr(value)
+    for key, value in diagnostics.items():
+        attrs[f"diag_{key}"] = _attr(value)
+    return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+
+
+def _attr(value):
+    if isinstance(value, bool):
+        return int(value)
+    if isinstance(value, list):
+        return np.asarray(value, dtype=np.float64)
+    return value
+
+
+class Result:
+    """The outcome of one run: ``data`` (an :class:`xarray.Dataset`) and its metadata.
+
+    Attributes:
+        data: samples on ``t`` [s], snapshots ``u``, ``v`` on (``t_snap``, ``bead``), and the
+            contact map on (``t_contact``, ``contact``) when recorded.
+        status: "completed", "failed" or "interrupted"; ``message`` says why.
+    """
+
+    def __init__(self, data: xr.Dataset):
+        self.data = data
+
+    @property
+    def config(self) -> Config:
+        raw = json.loads(self.data.attrs["config_json"])
+        return Config(chain=Chain(**raw["chain"]), run=Run(**raw["run"]))
+
+    @property
+    def chain(self) -> Chain:
+        return self.config.chain
+
+    @property
+    def run(self) -> Run:
+        return self.config.run
+
+    @property
+    def status(self) -> str:
+        return self.data.attrs["status"]
+
+    @property
+    def message(self) -> str:
+        return self.data.attrs["message"]
+
+    @property
+    def diagnostics(self) -> dict[str, Any]:
+        return {k[5:]: v for k, v in self.data.attrs.items() if k.startswith("diag_")}
+
+    def summary(self) -> dict[str, Any]:
+        """The headline numbers of the run (SI units)."""
+        d = self.data
+        diag = self.diagnostics
+        last = d.isel(t=-1)
+        run_s = float(diag.get("run_s", 0.0))
+        out = {
+            "status": self.status,
+            "t_final_s": float(last.t),
+            "max_energy_error": float(d.energy_error.max()),
+            "front_index": int(last.front_index),
+            "front_position_m": float(d.x0[int(last.front_index)]) if last.front_index >= 0
+            else float("nan"),
+            "front_amplitude_m_per_s": float(last.front_amplitude),
+            "front_width": int(last.front_width),
+            "wall_time_s": float(diag.get("wall_time_s", 0.0)),
+            "bead_steps_per_s": float(diag.get("bead_steps", 0)) / run_s if run_s > 0 else 0.0,
+        }
+        return out
+
+    def save(self, path: str | os.PathLike, *, overwrite: bool = True) -> Path:
+        """Write the result to ``path`` (NetCDF4/HDF5), atomically: a temporary file in the
+        same directory is written, flushed and renamed over ``path``, so a crash leaves
+        either the previous file or the new one, never a torn one."""
+        path = Path(path)
+        if path.exists() and not overwrite:
+            raise FileExistsError(f"{path} exists; pass overwrite=True (CLI: --force)")
+        atomic_write_dataset(self.data, path)
+        return path
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Result) and self.data.identical(other.data)
+
+    def __repr__(self) -> str:
+        c = self.chain
+        return (f"<Result {self.status}: {self.run.integrator} N={c.n} "
+                f"t_end={float(self.data.t[-1]):.4g} s, {self.data.sizes['t']} samples, "
+                f"{self.data.sizes['t_snap']} snapshots>")
+
+
+def atomic_write_dataset(data: xr.Dataset, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        data.to_netcdf(tmp, engine=ENGINE)
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def load(path: str | os.PathLike) -> Result:
+    """Read a result written by :meth:`Result.save`."""
+    with xr.open_dataset(path, engine=ENGINE) as ds:
+        data = ds.load()
+    return Result(data)
