@@ -13,14 +13,17 @@ import math
 import tomllib
 import warnings
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .contact import BilinearContact
 from .errors import ConfigError
 
 INTEGRATOR_NAMES = ("verlet", "rk4", "gear5")
+
+#: Snapshot times of the paper's Fig. 1 [s].
+PAPER_SNAPSHOTS = (6e-3, 1e-2, 1.4e-2)
 
 #: delta0 above this fraction of R draws a warning: a linear contact spring is a
 #: small-strain model (overlap << radius); at delta0 = 0.2 R the contact radius
@@ -36,6 +39,11 @@ def _allowed(field) -> str:
 def _format_error(model: type[BaseModel], section: str, err: ValidationError) -> str:
     first = err.errors()[0]
     loc = [str(p) for p in first["loc"]]
+    msg = first["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    if not loc:  # a cross-field check: its message is complete
+        return msg
     key = loc[0] if loc else ""
     name = f"{section}.{'.'.join(loc)}" if loc else section
     if first["type"] == "extra_forbidden":
@@ -46,9 +54,6 @@ def _format_error(model: type[BaseModel], section: str, err: ValidationError) ->
     value = first.get("input")
     field = model.model_fields.get(key)
     allowed = _allowed(field) if field is not None else ""
-    msg = first["msg"]
-    if msg.startswith("Value error, "):
-        msg = msg[len("Value error, "):]
     shown = "missing" if first["type"] == "missing" else repr(value)
     rng = f"; allowed: {allowed}" if allowed else ""
     return f"invalid {name} = {shown}: {msg}{rng}"
@@ -57,13 +62,13 @@ def _format_error(model: type[BaseModel], section: str, err: ValidationError) ->
 class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
                               validate_default=True)
-    _section = ""
+    SECTION: ClassVar[str] = ""
 
     def __init__(self, **data: Any):
         try:
             super().__init__(**data)
         except ValidationError as err:
-            raise ConfigError(_format_error(type(self), self._section, err)) from None
+            raise ConfigError(_format_error(type(self), self.SECTION, err)) from None
 
     def as_dict(self) -> dict[str, Any]:
         return self.model_dump(mode="json")
@@ -87,7 +92,7 @@ class Chain(_Section):
         1002.59
     """
 
-    _section = "chain"
+    SECTION: ClassVar[str] = "chain"
     n: int = _f(1500, "number of beads N", "integer >= 2", ge=2)
     radius: float = _f(5e-3, "bead radius R [m]", "finite, > 0 [m]", gt=0)
     density: float = _f(1.9e3, "bead density rho [kg/m^3]", "finite, > 0 [kg/m^3]", gt=0)
@@ -108,14 +113,16 @@ class Chain(_Section):
             raise ValueError("must be an integer")
         return value
 
-    def model_post_init(self, _context) -> None:
+    @model_validator(mode="after")
+    def _check(self):
         if not self.delta0 < 2 * self.radius:
-            raise ConfigError(f"invalid chain.delta0 = {self.delta0!r}: must be below "
+            raise ValueError(f"invalid chain.delta0 = {self.delta0!r}: must be below "
                               f"2*radius = {2 * self.radius!r}; allowed: "
                               "0 <= delta0 < 2*radius [m]")
         if self.delta0 > DELTA0_WARN_FRACTION * self.radius:
             warnings.warn(f"chain.delta0 = {self.delta0} m exceeds {DELTA0_WARN_FRACTION} R: "
-                          "a linear contact is a small-overlap model", stacklevel=3)
+                          "a linear contact is a small-overlap model", stacklevel=4)
+        return self
 
     @property
     def mass(self) -> float:
@@ -146,13 +153,14 @@ class Chain(_Section):
 class Run(_Section):
     """How a chain is simulated and what is observed (times in seconds)."""
 
-    _section = "run"
+    SECTION: ClassVar[str] = "run"
     t_end: float = _f(1.4e-2, "simulated time [s]", "finite, > 0 [s]", gt=0)
     dt: float = _f(1e-8, "time step [s]", "finite, > 0 [s], below the stability limit", gt=0)
     integrator: Literal["verlet", "rk4", "gear5"] = _f(
         "gear5", "time integrator", "'verlet', 'rk4' or 'gear5'")
-    snapshots: list[float] = _f([6e-3, 1e-2, 1.4e-2], "times of the u and v snapshots [s]",
-                                "list of times in [0, t_end] [s]")
+    snapshots: list[float] | None = _f(
+        None, "times of the u and v snapshots [s]; default: those of the paper's Fig. 1 "
+        "(6e-3, 1e-2, 1.4e-2 s) up to t_end, and t_end", "list of times in [0, t_end] [s]")
     sample_every: float = _f(1e-7, "interval of the energy and front samples [s]",
                              "finite, > 0 [s], a multiple of dt", gt=0)
     record_contacts: bool = _f(False, "record the contact map", "true or false")
@@ -178,16 +186,27 @@ class Run(_Section):
             raise ValueError("must be an integer")
         return value
 
-    def model_post_init(self, _context) -> None:
-        for name in ("sample_every", "contacts_every"):
-            _check_multiple(name, getattr(self, name), self.dt)
-        for t in self.snapshots:
-            if not (0.0 <= t <= self.t_end * (1 + 1e-12)):
-                raise ConfigError(f"invalid run.snapshots entry {t!r}: outside [0, t_end]; "
-                                  f"allowed: times in [0, {self.t_end!r}] [s]")
+    @model_validator(mode="after")
+    def _check(self):
         if self.dt > self.t_end:
-            raise ConfigError(f"invalid run.dt = {self.dt!r}: longer than run.t_end = "
-                              f"{self.t_end!r}; allowed: 0 < dt <= t_end [s]")
+            raise ValueError(f"invalid run.dt = {self.dt!r}: longer than run.t_end = "
+                             f"{self.t_end!r}; allowed: 0 < dt <= t_end [s]")
+        _check_multiple("sample_every", self.sample_every, self.dt)
+        if self.record_contacts:
+            _check_multiple("contacts_every", self.contacts_every, self.dt)
+        for t in self.snapshots or []:
+            if not (0.0 <= t <= self.t_end * (1 + 1e-12)):
+                raise ValueError(f"invalid run.snapshots entry {t!r}: outside [0, t_end]; "
+                                 f"allowed: times in [0, {self.t_end!r}] [s]")
+        return self
+
+    @property
+    def snapshot_times(self) -> list[float]:
+        """The snapshot times [s]: ``snapshots``, or the default described there."""
+        if self.snapshots is not None:
+            return list(self.snapshots)
+        times = [t for t in PAPER_SNAPSHOTS if t < self.t_end * (1 - 1e-12)]
+        return times + [self.t_end]
 
     @property
     def n_steps(self) -> int:
@@ -197,8 +216,8 @@ class Run(_Section):
 def _check_multiple(name: str, value: float, dt: float) -> None:
     ratio = value / dt
     if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio):
-        raise ConfigError(f"invalid run.{name} = {value!r}: not a whole multiple of "
-                          f"dt = {dt!r}; allowed: k*dt for an integer k >= 1 [s]")
+        raise ValueError(f"invalid run.{name} = {value!r}: not a whole multiple of "
+                         f"dt = {dt!r}; allowed: k*dt for an integer k >= 1 [s]")
 
 
 class Config(BaseModel):

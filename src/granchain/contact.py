@@ -18,8 +18,8 @@ from ._kernels.laws import BilinearLaw
 class BilinearContact:
     """Linear spring of stiffness k in compression and r k in traction.
 
-    .. math::  F(\\delta) = k\\,\\delta\\,\\theta(\\delta) + r\\,k\\,\\delta\\,\\theta(-\\delta),
-               \\qquad E(\\delta) = \\tfrac12 k \\delta^2 (\\delta>0), \\tfrac12 r k \\delta^2 (\\delta<0)
+    F(delta) = k delta for delta > 0, r k delta for delta < 0;
+    E(delta) = k delta^2 / 2 for delta > 0, r k delta^2 / 2 for delta < 0.
 
     r = 0 is the no-tension chain of Hascoet, Herrmann & Loreto; r = 1 the harmonic chain.
 
@@ -34,13 +34,14 @@ class BilinearContact:
     def force(self, delta):
         """Repulsive force [N] for overlap ``delta`` [m] (array or scalar)."""
         delta = np.asarray(delta, dtype=np.float64)
-        return self.stiffness * (np.maximum(delta, 0.0) + self.traction_ratio * np.minimum(delta, 0.0))
+        push, pull = np.maximum(delta, 0.0), np.minimum(delta, 0.0)
+        return self.stiffness * (push + self.traction_ratio * pull)
 
     def energy(self, delta):
         """Elastic energy [J] stored at overlap ``delta`` [m]."""
         delta = np.asarray(delta, dtype=np.float64)
-        ratio = np.where(delta > 0.0, 1.0, self.traction_ratio)
-        return 0.5 * self.stiffness * ratio * delta * delta
+        push, pull = np.maximum(delta, 0.0), np.minimum(delta, 0.0)
+        return 0.5 * self.stiffness * (push * push + self.traction_ratio * pull * pull)
 
     def stiffness_at(self, delta, rate=0.0, accel=0.0):
         """dF/d(delta) [N/m]. At delta == 0 (the kink) the branch the contact is heading

@@ -192,7 +192,7 @@ def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = Fal
                          stride, samples, 1, v_scale, obs, run.flush_subnormals)
     compile_s = time.perf_counter() - t_compile
 
-    snap_steps = sorted(set(_steps_of(run.snapshots, dt)))
+    snap_steps = sorted(set(_steps_of(run.snapshot_times, dt)))
     contact_stride = int(round(run.contacts_every / dt))
     contact_steps = (list(range(contact_stride, n_total + 1, contact_stride))
                      if run.record_contacts else [])
@@ -270,12 +270,15 @@ def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = Fal
         "dt_stability_limit": min(2.0, spec.stability) / chain.omega_max,
         "granchain_version": __version__,
     }
-    data = build_dataset(
-        chain, run, samples[:n_samples], FIELDS,
-        snaps=(np.array(snap_t), np.array(snaps_u).reshape(-1, n), np.array(snaps_v).reshape(-1, n)),
-        contacts=(np.array(contact_t), np.array(contacts, dtype=np.int8).reshape(-1, n_contacts))
-        if run.record_contacts else None,
-        status=state, message=message, diagnostics=diagnostics)
+    snaps = (np.array(snap_t), np.array(snaps_u).reshape(-1, n),
+             np.array(snaps_v).reshape(-1, n))
+    contact_map = None
+    if run.record_contacts:
+        contact_map = (np.array(contact_t),
+                       np.array(contacts, dtype=np.int8).reshape(-1, n_contacts))
+    data = build_dataset(chain, run, samples[:n_samples], FIELDS, snaps=snaps,
+                         contacts=contact_map, status=state, message=message,
+                         diagnostics=diagnostics)
     return Result(data)
 
 

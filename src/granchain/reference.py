@@ -28,7 +28,7 @@ def verlet_step(dt, law, y, inv_mass, lo=1, hi=None):
     s = slice(lo, hi)
     v[s] += 0.5 * dt * a[s]
     u[s] += dt * v[s]
-    a = accelerations(law, u, inv_mass, lo, hi)
+    a[s] = accelerations(law, u, inv_mass, lo, hi)[s]
     v[s] += 0.5 * dt * a[s]
     return np.array([u, v, a])
 

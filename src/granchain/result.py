@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import warnings
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -47,12 +48,14 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
         contact_t, contact_map = contacts
         coords["t_contact"] = ("t_contact", contact_t,
                                {"long_name": "time of the contact map row", "units": "s"})
-        coords["contact"] = ("contact", np.arange(contact_map.shape[1]),
-                             {"long_name": "contact j, between beads j and j+1", "units": "1"})
-        data_vars["contact"] = (("t_contact", "contact"), contact_map,
+        # the variable is `contact`; its dimension cannot share the name in xarray
+        coords["contact_index"] = ("contact_index", np.arange(contact_map.shape[1]),
+                                   {"long_name": "contact j, between beads j and j+1",
+                                    "units": "1"})
+        data_vars["contact"] = (("t_contact", "contact_index"), contact_map,
                                 {"long_name": "contact compressed (1) or open (0)",
                                  "units": "1"})
-    config = Config(chain=chain, run=run)
+    config = Config.model_construct(chain=chain, run=run)  # both validated already
     attrs: dict[str, Any] = {
         "title": "granchain simulation of a one-dimensional granular chain",
         "Conventions": "SI units throughout",
@@ -68,7 +71,9 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
     }
     for section, body in config.as_dict().items():
         for key, value in body.items():
-            attrs[f"{section}_{key}"] = _attr(value)
+            if value is not None:
+                attrs[f"{section}_{key}"] = _attr(value)
+    attrs["run_snapshot_times"] = np.asarray(run.snapshot_times, dtype=np.float64)
     for key, value in diagnostics.items():
         attrs[f"diag_{key}"] = _attr(value)
     return xr.Dataset(data_vars, coords=coords, attrs=attrs)
@@ -97,7 +102,9 @@ class Result:
     @property
     def config(self) -> Config:
         raw = json.loads(self.data.attrs["config_json"])
-        return Config(chain=Chain(**raw["chain"]), run=Run(**raw["run"]))
+        with warnings.catch_warnings():  # the run already warned about its parameters
+            warnings.simplefilter("ignore")
+            return Config(chain=Chain(**raw["chain"]), run=Run(**raw["run"]))
 
     @property
     def chain(self) -> Chain:

@@ -73,6 +73,11 @@ def rk4_step(integrator, law, y, work, inv_mass, lo, hi):
     vs = work[2][lo:hi]
     su = work[3][lo:hi]
     sv = work[4][lo:hi]
+    # beads just outside [lo, hi) are frozen: their stage positions are their positions
+    if lo >= 1:
+        work[1][lo - 1] = y[0][lo - 1]
+    if hi < y.shape[1]:
+        work[1][hi] = y[0][hi]
     # stage 1: slopes (v, a(u))
     accelerations(law, y[0], inv_mass, work[0], lo, hi)
     for i in range(u.size):

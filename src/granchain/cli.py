@@ -1,0 +1,132 @@
+"""The ``granchain`` command line."""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ._version import __version__
+from .config import Config, load_config
+from .errors import ConfigError
+
+app = typer.Typer(
+    help="granchain: shock and nonlinear-wave propagation in one-dimensional granular chains. "
+    "All quantities are SI (m, kg, s, N).",
+    no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
+    rich_markup_mode=None)
+
+
+def _fail(message: str, code: int = 2) -> None:
+    typer.echo(f"granchain: error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def _version(value: bool):
+    if value:
+        typer.echo(f"granchain {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: Annotated[bool, typer.Option("--version", callback=_version,
+                                                is_eager=True, help="Print the version.")] = False):
+    pass
+
+
+def _parameter_table() -> str:
+    from .config import SECTIONS
+
+    lines = []
+    for section, model in SECTIONS.items():
+        lines.append(f"[{section}]")
+        for name, field in model.model_fields.items():
+            default = field.default
+            shown = ("see description" if default is None else
+                     f"{default:g}" if isinstance(default, float) else repr(default))
+            lines.append(f"  {section}.{name} = {shown}: {field.description}")
+    return "\n".join(lines)
+
+
+RUN_HELP = f"""Simulate one chain and write the result to a NetCDF file.
+
+Without CONFIG the paper's main case runs: N=1500 beads of R=5e-3 m, rho=1.9e3 kg/m^3,
+k=1e7 N/m, delta0=5e-4 m, no tension (r=0), gear5 with dt=1e-8 s up to t_end=1.4e-2 s.
+
+CONFIG is a TOML file with the sections [chain] and [run]; every key, with its default
+and SI unit, is listed below. --set section.key=value overrides any of them.
+
+\b
+{_parameter_table()}
+"""
+
+
+@app.command(help=RUN_HELP)
+def run(
+    config: Annotated[Path | None, typer.Argument(help="TOML configuration file.")] = None,
+    set_: Annotated[list[str] | None, typer.Option(
+        "--set", help="Override a parameter, e.g. --set chain.stiffness=1e8 "
+        "--set run.t_end=2e-3 (SI units; repeatable).")] = None,
+    out: Annotated[Path, typer.Option("--out", "-o", help="Result file (NetCDF4/HDF5).")]
+    = Path("run.nc"),
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing result file.")]
+    = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+):
+    from .integrate import run_simulation
+
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            cfg: Config = load_config(config, set_ or [])
+        for message in dict.fromkeys(str(w.message) for w in caught):
+            typer.echo(f"granchain: warning: {message}", err=True)
+    except ConfigError as err:
+        _fail(str(err))
+    if out.exists() and not force:
+        _fail(f"output file '{out}' exists; pass --force to overwrite it")
+    if not out.parent.exists():
+        _fail(f"output directory '{out.parent}' does not exist")
+
+    chain, settings = cfg.chain, cfg.run
+    typer.echo(f"granchain {__version__}: N={chain.n}, k={chain.stiffness:g} N/m, "
+               f"delta0={chain.delta0:g} m, r={chain.traction_ratio:g}, "
+               f"{settings.integrator} dt={settings.dt:g} s to t_end={settings.t_end:g} s "
+               f"(c_s = {chain.sound_speed:.2f} m/s)", err=True)
+    result = run_simulation(chain, settings, progress=not quiet)
+    try:
+        result.save(out)
+    except OSError as err:
+        _fail(f"cannot write '{out}': {err.strerror or err}")
+    s = result.summary()
+    lines = [
+        f"status              {s['status']}" + ("" if s["status"] == "completed"
+                                                  else f": {result.message}"),
+        f"simulated time      {s['t_final_s']:.6g} s",
+        f"max energy error    {s['max_energy_error']:.3e} (relative)",
+        f"front               bead {s['front_index']} at x = {s['front_position_m']:.6g} m, "
+        f"amplitude {s['front_amplitude_m_per_s']:.6g} m/s, width {s['front_width']} beads",
+        f"wall time           {s['wall_time_s']:.3f} s "
+        f"({s['bead_steps_per_s']:.3g} bead-steps/s)",
+        f"written             {out}",
+    ]
+    typer.echo("\n".join(lines))
+    if s["status"] == "failed":
+        raise typer.Exit(1)
+    if s["status"] == "interrupted":
+        raise typer.Exit(130)
+
+
+def main() -> None:
+    try:
+        app()
+    except KeyboardInterrupt:  # pragma: no cover
+        typer.echo("granchain: interrupted", err=True)
+        sys.exit(130)
+
+
+if __name__ == "__main__":
+    main()

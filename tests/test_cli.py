@@ -1,0 +1,57 @@
+"""The command line, end to end, as a user runs it."""
+
+import re
+import subprocess
+import sys
+
+import numpy as np
+
+import granchain as gc
+
+
+def granchain(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "granchain.cli", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_run_writes_a_file_that_holds_what_the_summary_said(tmp_path):
+    cfg = tmp_path / "small.toml"
+    cfg.write_text("[chain]\nn = 200\n[run]\nt_end = 1e-3\nintegrator = 'verlet'\n")
+    out = tmp_path / "k1e8.nc"
+    p = granchain("run", str(cfg), "--set", "chain.stiffness=1e8", "--set", "run.dt=2e-9",
+                  "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    res = gc.load(out)
+    assert res.chain.stiffness == 1e8 and res.run.dt == 2e-9 and res.chain.n == 200
+    summary = res.summary()
+    err = float(re.search(r"max energy error\s+(\S+)", p.stdout).group(1))
+    assert err == float(f"{summary['max_energy_error']:.3e}")
+    bead = int(re.search(r"front\s+bead (\d+)", p.stdout).group(1))
+    assert bead == summary["front_index"] == int(res.data.front_index[-1])
+    assert np.isclose(res.data.t[-1], 1e-3)
+
+
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path):
+    out = tmp_path / "x.nc"
+    for bad in ("chain.radius=-1", "chain.stifness=1", "run.dt=1e-3", "run.integrator=x"):
+        p = granchain("run", "--set", bad, "--out", str(out))
+        assert p.returncode == 2, (bad, p.stderr)
+        assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
+        assert not out.exists()
+
+
+def test_existing_output_is_not_overwritten_without_force(tmp_path):
+    out = tmp_path / "x.nc"
+    out.write_text("precious")
+    args = ("run", "--set", "chain.n=20", "--set", "run.t_end=1e-5", "--out", str(out), "-q")
+    p = granchain(*args)
+    assert p.returncode == 2 and out.read_text() == "precious"
+    assert granchain(*args, "--force").returncode == 0
+    assert gc.load(out).chain.n == 20
+
+
+def test_help_documents_options_with_units():
+    p = granchain("run", "--help")
+    assert p.returncode == 0
+    for word in ("--set", "--out", "[m]", "[s]", "[N/m]"):
+        assert word in p.stdout

@@ -1,0 +1,123 @@
+"""Compiled kernels against their plain-numpy twins (granchain.reference)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from granchain import reference
+from granchain._kernels import forces, steppers
+from granchain._kernels.observe import FIELDS, N_FIELDS
+from granchain.contact import BilinearContact
+from granchain.integrate import INTEGRATORS, _gear5_amplification
+
+N = 64
+DT = 1e-8
+MASS = 9.948e-4
+
+
+def random_state(rng, rows):
+    y = np.empty((rows, N))
+    y[0] = rng.normal(scale=1e-4, size=N)
+    for r in range(1, rows):
+        y[r] = rng.normal(scale=1e-4 * 0.3**r, size=N)
+    return y
+
+
+def assert_close(actual, expected):
+    scale = np.abs(expected).max(axis=-1, keepdims=True)
+    assert np.all(np.abs(actual - expected) <= 1e-13 * scale)
+
+
+@pytest.mark.parametrize("r", [0.0, 0.3, 1.0])
+@pytest.mark.parametrize("lo,hi", [(1, N), (0, N), (1, 40), (5, 6)])
+def test_accelerations_match_numpy(rng, r, lo, hi):
+    law = BilinearContact(1e7, r)
+    u = random_state(rng, 1)[0]
+    inv_mass = 1.0 / rng.uniform(0.5 * MASS, 2 * MASS, size=N)
+    acc = np.zeros(N)
+    forces.accelerations(law.kernel_law(), u, inv_mass, acc, lo, hi)
+    assert_close(acc, reference.accelerations(law, u, inv_mass, lo, hi))
+
+
+TWINS = {"verlet": reference.verlet_step, "rk4": reference.rk4_step,
+         "gear5": reference.gear5_step}
+STEPS = {"verlet": steppers.verlet_step, "rk4": steppers.rk4_step,
+         "gear5": steppers.gear5_step}
+
+
+@pytest.mark.parametrize("name", ["verlet", "rk4", "gear5"])
+@pytest.mark.parametrize("r", [0.0, 0.5, 1.0])
+@pytest.mark.parametrize("lo,hi", [(1, N), (0, N), (1, 30)])
+def test_one_step_matches_numpy_twin(rng, name, r, lo, hi):
+    law = BilinearContact(1e7, r)
+    kernel = INTEGRATORS[name].kernel
+    y = random_state(rng, steppers.STATE_ROWS[kernel])
+    inv_mass = np.full(N, 1.0 / MASS)
+    work = np.zeros((steppers.WORK_ROWS[kernel], N))
+    work[:, :lo] = y[0, :lo]
+    expected = TWINS[name](DT, law, y, inv_mass, lo, hi)
+    STEPS[name](kernel(DT), law.kernel_law(), y, work, inv_mass, lo, hi)
+    assert_close(y, expected)
+
+
+def test_gear5_kernel_is_the_amplification_matrix_used_for_its_stability_limit():
+    # bead 1 tied to the held bead 0 by one spring: x'' = -(k/m) x
+    k = 1e7
+    omega = np.sqrt(k / MASS)
+    dt = 0.3 / omega
+    y = np.zeros((6, 2))
+    y[:, 1] = [1e-4, 2e-5, -3e-5, 1e-6, 4e-7, -2e-8]
+    y[0, 0] = 0.0
+    expected = _gear5_amplification(omega * dt) @ y[:, 1]
+    steppers.gear5_step(steppers.Gear5(dt), BilinearContact(k, 1.0).kernel_law(), y,
+                        np.zeros((1, 2)), np.array([0.0, 1 / MASS]), 1, 2)
+    np.testing.assert_allclose(y[:, 1], expected, rtol=1e-13, atol=1e-22)
+    assert 0.3 < INTEGRATORS["gear5"].stability < 0.6  # far below verlet's 2
+
+
+@pytest.mark.parametrize("lo", [0, 1])
+def test_observation_matches_numpy_twin(rng, lo):
+    law = BilinearContact(1e7, 0.2)
+    u = random_state(rng, 1)[0]
+    v = np.abs(rng.normal(size=N)) * np.exp(-0.2 * (np.arange(N) - 30.0) ** 2)
+    v[:25] = -0.1
+    mass = np.full(N, MASS)
+    e0 = 3.0
+    params = np.array([e0, 1e-2, 1e-6, 1e9])
+    row = np.zeros(N_FIELDS)
+    steppers.observe_now(law.kernel_law(), np.array([u, v]), mass, lo, N, 1.0, params, row,
+                         True)
+    expected = reference.observe(law, u, v, mass, lo, 1e-2, 1e-6, e0)
+    for col, name in enumerate(FIELDS[1:], start=1):
+        assert row[col] == pytest.approx(expected[name], rel=1e-13), name
+
+
+@settings(max_examples=200, deadline=None)
+@given(delta=st.floats(-1e-2, 1e-2), r=st.floats(0, 1), k=st.floats(1e3, 1e10))
+def test_contact_law_is_repulsive_monotone_and_its_energy_is_the_integral(delta, r, k):
+    law = BilinearContact(k, r)
+    f = float(law.force(delta))
+    assert (f >= 0) == (delta >= 0) or f == 0.0
+    if r == 0 and delta < 0:
+        assert f == 0.0  # no tension
+    assert float(law.force(delta + 1e-6)) >= f  # monotone
+    h = 1e-9
+    numeric = (float(law.energy(delta + h)) - float(law.energy(delta - h))) / (2 * h)
+    assert numeric == pytest.approx(f, rel=1e-5, abs=k * 1e-9)
+
+
+@pytest.mark.parametrize("name", ["verlet", "rk4", "gear5"])
+@pytest.mark.parametrize("n,t_end", [(400, 2e-3), (60, 1.5e-3)])  # front inside / at the end
+def test_window_on_and_off_are_bit_identical(name, n, t_end):
+    import granchain as gc
+
+    chain = gc.Chain(n=n)
+    kw = dict(t_end=t_end, integrator=name, snapshots=[t_end / 2, t_end],
+              record_contacts=True, contacts_every=1e-5, contacts_first=50)
+    on = gc.simulate(chain, window=True, **kw).data
+    off = gc.simulate(chain, window=False, **kw).data
+    for var in on.data_vars:
+        np.testing.assert_array_equal(on[var].values, off[var].values, err_msg=var)
+    if n == 400:  # the window really skipped beads
+        assert on.attrs["diag_bead_steps"] < off.attrs["diag_bead_steps"]
