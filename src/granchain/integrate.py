@@ -180,14 +180,16 @@ def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = Fal
     stride = int(round(run.sample_every / dt))
     samples = np.zeros((n_total // stride + 1, N_FIELDS))
     obs = np.array([0.0, run.front_threshold, run.leading_threshold, run.max_energy_error])
-    active = steppers.extend_active(y, 0) if run.window else n
-    active = int(max(active, lo))
+    moving = np.nonzero(np.any(y != 0.0, axis=0))[0]
+    active = int(max(moving[-1] + 1 if moving.size else 0, lo))  # one past the last nonzero
 
     # compile (or load from cache) before the clock for the run starts
     t_compile = time.perf_counter()
-    steppers.observe_now(law, y, mass, lo, n, v_scale, obs, samples[0], run.flush_subnormals)
+    steppers.observe_now(law, y, mass, lo, active, v_scale, obs, samples[0],
+                         run.flush_subnormals)
     obs[0] = samples[0, 1]  # E(0)
-    steppers.observe_now(law, y, mass, lo, n, v_scale, obs, samples[0], run.flush_subnormals)
+    steppers.observe_now(law, y, mass, lo, active, v_scale, obs, samples[0],
+                         run.flush_subnormals)
     segment(integ, law, y, work, inv_mass, mass, lo, run.window, active, 0, 0,
                          stride, samples, 1, v_scale, obs, run.flush_subnormals)
     compile_s = time.perf_counter() - t_compile

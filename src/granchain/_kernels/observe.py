@@ -21,54 +21,32 @@ E0, FRONT_THRESHOLD, LEADING_THRESHOLD, MAX_ENERGY_ERROR = 0, 1, 2, 3
 OK, NOT_FINITE, ENERGY_DRIFT = 0, 1, 2
 
 
-@njit(cache=True)
-def _energies(law, u, v_raw, v_scale, mass, hi):
-    """Kinetic and elastic energy of beads [0, hi) and their contacts [J].
+# Reductions may be reassociated (vectorised); NaN and inf keep their IEEE meaning so
+# that a blow-up is still seen. Both window modes reduce over the same range [0, hi)
+# (hi: one past the last nonzero bead), so they still agree to the bit.
+_REDUCE = {"reassoc", "contract", "nsz"}
 
-    Four partial sums keyed on the bead index (i mod 4), combined in a fixed order: the
-    sums run in parallel, and beads at rest beyond ``hi`` would only add exact zeros to
-    the same partial sums, so the result does not depend on ``hi`` (window on or off).
-    """
+
+@njit(cache=True, fastmath=_REDUCE)
+def _energies(law, u, v_raw, v_scale, mass, hi):
+    """Kinetic and elastic energy of beads [0, hi) and their contacts [J]."""
     n = u.size
-    k0 = k1 = k2 = k3 = 0.0
-    p0 = p1 = p2 = p3 = 0.0
-    m4 = hi - hi % 4
-    for i in range(0, m4, 4):
-        w0 = v_raw[i] * v_scale
-        w1 = v_raw[i + 1] * v_scale
-        w2 = v_raw[i + 2] * v_scale
-        w3 = v_raw[i + 3] * v_scale
-        k0 += 0.5 * mass[i] * w0 * w0
-        k1 += 0.5 * mass[i + 1] * w1 * w1
-        k2 += 0.5 * mass[i + 2] * w2 * w2
-        k3 += 0.5 * mass[i + 3] * w3 * w3
-    for i in range(m4, hi):
+    kinetic = 0.0
+    for i in range(hi):
         w = v_raw[i] * v_scale
-        e = 0.5 * mass[i] * w * w
-        r = i % 4
-        if r == 0:
-            k0 += e
-        elif r == 1:
-            k1 += e
-        else:
-            k2 += e
-    nc = min(hi, n - 1)
-    c4 = nc - nc % 4
-    for j in range(0, c4, 4):
-        p0 += contact_energy(law, u[j] - u[j + 1])
-        p1 += contact_energy(law, u[j + 1] - u[j + 2])
-        p2 += contact_energy(law, u[j + 2] - u[j + 3])
-        p3 += contact_energy(law, u[j + 3] - u[j + 4])
-    for j in range(c4, nc):
-        e = contact_energy(law, u[j] - u[j + 1])
-        r = j % 4
-        if r == 0:
-            p0 += e
-        elif r == 1:
-            p1 += e
-        else:
-            p2 += e
-    return (k0 + k1) + (k2 + k3), (p0 + p1) + (p2 + p3)
+        kinetic += mass[i] * w * w
+    potential = 0.0
+    for j in range(min(hi, n - 1)):
+        potential += contact_energy(law, u[j] - u[j + 1])
+    return 0.5 * kinetic, potential
+
+
+@njit(cache=True, fastmath=_REDUCE)
+def _largest(x, lo, hi):
+    best = -math.inf
+    for i in range(lo, hi):
+        best = max(best, x[i])
+    return best
 
 
 @njit(cache=True)
@@ -80,13 +58,16 @@ def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out):
     """
     n = u.size
     kinetic, potential = _energies(law, u, v_raw, v_scale, mass, hi)
-    amplitude = -math.inf
+    lo = max(lo, 0)
+    # the fastest bead: its (scaled) velocity by a vectorised max, then the first bead
+    # that has it; v_scale > 0 preserves the order
+    top = _largest(v_raw, lo, hi)
     i_max = -1
-    for i in range(max(lo, 0), hi):
-        vi = v_raw[i] * v_scale
-        if vi > amplitude:
-            amplitude = vi
+    for i in range(lo, hi):
+        if v_raw[i] == top:
             i_max = i
+            break
+    amplitude = top * v_scale
     energy = kinetic + potential
     e0 = params[E0]
     error = abs(energy - e0) / (e0 if e0 > 0.0 else 1.0)

@@ -222,13 +222,11 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
         hi = min(n, active + margin) if window else n
         step(integrator, law, y, work, inv_mass, lo, hi)
         step_no += 1
-        if window:
-            active = extend_active(y, active)
+        active = extend_active(y, active)  # tracked in both modes: observations use it
         if step_no % stride == 0:
             row = samples[n_samples]
             row[0] = step_no * dt
-            status = observe(law, y[0], y[1], v_scale, mass, lo, active if window else n,
-                             obs_params, row)
+            status = observe(law, y[0], y[1], v_scale, mass, lo, active, obs_params, row)
             n_samples += 1
             if status != 0:
                 break
