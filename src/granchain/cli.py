@@ -120,6 +120,24 @@ def run(
         raise typer.Exit(130)
 
 
+@app.command(help="Rerun the whole paper (Hascoet, Herrmann & Loreto): every simulation, "
+             "figure and number, with the paper's values beside ours, into OUT/report.html, "
+             "OUT/summary.json, OUT/figures/ and OUT/data/. Finished runs in OUT/data are "
+             "reused, so an interrupted reproduction resumes.")
+def reproduce(
+    out: Annotated[Path, typer.Option("--out", "-o", help="Output directory.")] = Path("paper"),
+    quick: Annotated[bool, typer.Option("--quick", help="Reduced size for a first look "
+                                        "(N=400, every time scaled by 0.2).")] = False,
+    workers: Annotated[int, typer.Option("--workers", help="Processes for the independent "
+                                         "runs.", min=1)] = 2,
+):
+    from .reproduce import reproduce as run_reproduction
+
+    if out.exists() and not out.is_dir():
+        _fail(f"--out '{out}' exists and is not a directory")
+    run_reproduction(out, quick=quick, workers=workers, log=lambda m: typer.echo(m, err=True))
+
+
 def main() -> None:
     try:
         app()

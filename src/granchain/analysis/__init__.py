@@ -1,5 +1,26 @@
-"""Analysis: pure functions of results and parameters, each documented with its definition."""
+"""Analysis: pure functions of results and parameters, each documented with its definition.
 
-from .normal_modes import harmonic_chain_displacements as harmonic_chain_displacements
-from .normal_modes import harmonic_chain_frequencies as harmonic_chain_frequencies
-from .normal_modes import harmonic_chain_modes as harmonic_chain_modes
+- :mod:`.fronts`: amplitude A(t), width L(t), their power laws, front speeds.
+- :mod:`.scaling`: the scaling collapse of the front profile and its v_f.
+- :mod:`.peaks`: secondary peaks behind the front, and their agreement between runs.
+- :mod:`.normal_modes`: the exact solution of the harmonic chain.
+"""
+
+from .fronts import (  # noqa: F401
+                     PowerLawFit,
+                     amplitude_decay,
+                     front_speed_between_maxima,
+                     front_speed_fit,
+                     front_width_of_profile,
+                     local_maxima,
+                     power_law_fit,
+                     width_exponent_by_threshold,
+                     width_growth,
+)
+from .normal_modes import (  # noqa: F401
+                     harmonic_chain_displacements,
+                     harmonic_chain_frequencies,
+                     harmonic_chain_modes,
+)
+from .peaks import Peak, find_peaks_behind_front, gaps_between_peaks, matching_peaks  # noqa: F401
+from .scaling import Collapse, best_collapse, collapse_quality  # noqa: F401

@@ -1,0 +1,138 @@
+"""The front: its amplitude A(t), width L(t), speed, and their power laws.
+
+The front is defined in :mod:`granchain.observe` (the bead of largest velocity and the
+contiguous beads around it faster than ``front_threshold`` times it); the series used
+here are the ones sampled during the run. Every function is pure: it takes a Result
+(or arrays) and returns numbers; SI units throughout.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.signal import find_peaks
+from scipy.stats import linregress
+
+
+@dataclass(frozen=True)
+class PowerLawFit:
+    """y = prefactor * t**exponent fitted by least squares on log y against log t.
+
+    ``stderr`` is the standard error of the slope from the regression; the fit used the
+    ``n_points`` samples with t_min <= t <= t_max [s].
+    """
+
+    exponent: float
+    stderr: float
+    prefactor: float
+    t_min: float
+    t_max: float
+    n_points: int
+
+    def __call__(self, t):
+        return self.prefactor * np.asarray(t, dtype=np.float64) ** self.exponent
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def power_law_fit(t, y, t_min: float, t_max: float) -> PowerLawFit:
+    """Fit y ~ t^p over t_min <= t <= t_max (points with y > 0 only)."""
+    t = np.asarray(t, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    sel = (t >= t_min) & (t <= t_max) & (y > 0) & (t > 0)
+    if sel.sum() < 3:
+        raise ValueError(f"fewer than 3 points in the fit window [{t_min:g}, {t_max:g}] s")
+    fit = linregress(np.log(t[sel]), np.log(y[sel]))
+    return PowerLawFit(float(fit.slope), float(fit.stderr), float(np.exp(fit.intercept)),
+                       float(t[sel].min()), float(t[sel].max()), int(sel.sum()))
+
+
+def local_maxima(t, y):
+    """The local maxima of a sampled curve (t_k, y_k): the envelope of an oscillation."""
+    y = np.asarray(y, dtype=np.float64)
+    idx, _ = find_peaks(y)
+    return np.asarray(t)[idx], y[idx]
+
+
+def default_window(result) -> tuple[float, float]:
+    """Fit window [t_end / 14, t_end] [s]: from 1e-3 s in the paper's run, when the front
+    has crossed ~100 beads and its shape is established, to the end of the run."""
+    t_end = float(result.data.t[-1])
+    return t_end / 14.0, t_end
+
+
+def amplitude_decay(result, window=None) -> PowerLawFit:
+    """A(t) ~ t^(-alpha) fitted on the envelope of the local maxima of A(t).
+
+    A(t) oscillates because the fastest bead changes every ~2R/c_s; the paper fits the
+    envelope of its maxima, as here. The returned exponent is the slope (-alpha).
+    """
+    d = result.data
+    t_pk, a_pk = local_maxima(d.t.values, d.front_amplitude.values)
+    lo, hi = window or default_window(result)
+    return power_law_fit(t_pk, a_pk, lo, hi)
+
+
+def width_growth(result, window=None) -> PowerLawFit:
+    """L(t) ~ t^beta fitted on every sample of the front width in the window.
+
+    L is a whole number of beads and steps up and down as beads join and leave the
+    front; every sample is used (the steps average out on log axes).
+    """
+    d = result.data
+    lo, hi = window or default_window(result)
+    return power_law_fit(d.t.values, d.front_width.values.astype(np.float64), lo, hi)
+
+
+def front_width_of_profile(v, threshold: float, first: int = 1) -> int:
+    """Front width of one velocity profile v [m/s] at a relative threshold: the number
+    of contiguous beads around the fastest one with v > threshold * max(v)."""
+    v = np.asarray(v, dtype=np.float64)
+    i_max = first + int(np.argmax(v[first:]))
+    level = threshold * v[i_max]
+    left = i_max
+    while left - 1 >= first and v[left - 1] > level:
+        left -= 1
+    right = i_max
+    while right + 1 < v.size and v[right + 1] > level:
+        right += 1
+    return right - left + 1
+
+
+def width_exponent_by_threshold(result, thresholds, window=None) -> dict[float, PowerLawFit]:
+    """beta from the snapshots of ``result`` with the front width measured at each
+    threshold: shows that the exponent does not hinge on the threshold."""
+    d = result.data
+    t = d.t_snap.values
+    lo, hi = window or default_window(result)
+    out = {}
+    for th in thresholds:
+        widths = np.array([front_width_of_profile(v, th) for v in d.v.values], dtype=float)
+        out[float(th)] = power_law_fit(t, widths, lo, hi)
+    return out
+
+
+def front_speed_between_maxima(result, t1: float, t2: float) -> float:
+    """The paper's front speed [m/s]: the number of beads between the positions of the
+    velocity maximum of the front at times t1 < t2, times 2R, over t2 - t1."""
+    d = result.data
+    i1 = int(d.front_index.sel(t=t1, method="nearest"))
+    i2 = int(d.front_index.sel(t=t2, method="nearest"))
+    t1s = float(d.t.sel(t=t1, method="nearest"))
+    t2s = float(d.t.sel(t=t2, method="nearest"))
+    return (i2 - i1) * 2.0 * result.chain.radius / (t2s - t1s)
+
+
+def front_speed_fit(result, window=None, series: str = "front_index") -> tuple[float, float]:
+    """Front speed [m/s] and its standard error from a straight-line fit of the position
+    of the front (``front_index``, or ``front_centroid`` for its centre of mass) times
+    2R against time over the window."""
+    d = result.data
+    lo, hi = window or default_window(result)
+    t = d.t.values
+    sel = (t >= lo) & (t <= hi)
+    x = d[series].values[sel].astype(np.float64) * 2.0 * result.chain.radius
+    fit = linregress(t[sel], x)
+    return float(fit.slope), float(fit.stderr)

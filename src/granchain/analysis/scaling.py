@@ -1,0 +1,92 @@
+"""Scaling collapse of the front (the paper's eq. 12 and Fig. 6).
+
+    v_i(t) / t^(-alpha) = f( (x_i - v_f t) / t^beta' ),   beta' = 1/3
+
+Collapse quality: the velocity profiles of the front at the times t_k, rescaled, are
+interpolated on a common grid of xi spanning their overlap; the measure is
+
+    Q = sum_xi var_k g_k(xi) / sum_xi mean_k g_k(xi)^2
+
+(the scatter between the curves relative to their size; 0 for a perfect collapse).
+v_f (and optionally alpha) minimise Q. The uncertainty quoted for v_f is the half-width
+of the interval over which Q stays below twice its minimum.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize, minimize_scalar
+
+#: profile points kept: beads of the front region faster than this fraction of its maximum
+PROFILE_THRESHOLD = 1e-3
+
+
+@dataclass(frozen=True)
+class Collapse:
+    v_f: float  # [m/s]
+    v_f_uncertainty: float  # [m/s], half-width where Q < 2 Q_min
+    alpha: float
+    beta: float
+    quality: float  # Q at the optimum (dimensionless)
+    times: tuple  # [s]
+
+
+def front_profiles(result, times):
+    """(t, x [m], v [m/s]) of the front region at each snapshot time (nearest snapshot)."""
+    d = result.data
+    out = []
+    for t in times:
+        snap = d.sel(t_snap=t, method="nearest")
+        v = snap.v.values
+        x = d.x0.values + snap.u.values
+        i_max = int(np.argmax(v))
+        level = PROFILE_THRESHOLD * v[i_max]
+        left = i_max
+        while left > 1 and v[left - 1] > level:
+            left -= 1
+        right = i_max
+        while right + 1 < v.size and v[right + 1] > level:
+            right += 1
+        out.append((float(snap.t_snap), x[left:right + 1], v[left:right + 1]))
+    return out
+
+
+def collapse_quality(profiles, v_f: float, alpha: float, beta: float = 1.0 / 3.0,
+                     grid_points: int = 200) -> float:
+    curves = []
+    for t, x, v in profiles:
+        xi = (x - v_f * t) / t**beta
+        g = v * t**alpha
+        curves.append((xi, g))
+    lo = max(c[0].min() for c in curves)
+    hi = min(c[0].max() for c in curves)
+    if not hi > lo:
+        return np.inf
+    grid = np.linspace(lo, hi, grid_points)
+    g = np.array([np.interp(grid, xi, gv) for xi, gv in curves])
+    return float(np.sum(g.var(axis=0)) / np.sum(g.mean(axis=0) ** 2))
+
+
+def best_collapse(result, times, alpha: float | None = None, beta: float = 1.0 / 3.0,
+                  v_guess: float | None = None) -> Collapse:
+    """v_f minimising the collapse quality at fixed alpha, or (v_f, alpha) jointly when
+    ``alpha`` is None. ``v_guess`` defaults to the chain's sound speed."""
+    profiles = front_profiles(result, times)
+    c = v_guess or result.chain.sound_speed
+    bounds = (0.97 * c, 1.03 * c)
+    if alpha is None:
+        res = minimize(lambda p: collapse_quality(profiles, p[0], p[1], beta), x0=[c, 1 / 6],
+                       method="Nelder-Mead", options={"xatol": 1e-4, "fatol": 1e-12})
+        v_f, alpha = float(res.x[0]), float(res.x[1])
+    else:
+        res = minimize_scalar(lambda v: collapse_quality(profiles, v, alpha, beta),
+                              bounds=bounds, method="bounded", options={"xatol": 1e-4})
+        v_f = float(res.x)
+    q_min = collapse_quality(profiles, v_f, alpha, beta)
+    scan = np.linspace(v_f - 0.01 * c, v_f + 0.01 * c, 801)
+    q = np.array([collapse_quality(profiles, v, alpha, beta) for v in scan])
+    inside = scan[q < 2 * q_min]
+    half_width = float((inside.max() - inside.min()) / 2) if inside.size else float("nan")
+    return Collapse(v_f, half_width, alpha, beta, q_min, tuple(p[0] for p in profiles))

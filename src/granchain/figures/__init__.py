@@ -1,0 +1,24 @@
+"""One module per figure of the paper (and of its commented-out parts and our additions).
+
+Each module has ``NAME`` (the file name), ``CAPTION`` (the paper's caption where it has
+one) and ``make(results, summary, plan) -> matplotlib Figure``.
+"""
+
+from . import (
+               fig1_displacements,
+               fig2_velocities,
+               fig3_traction,
+               fig4_amplitude,
+               fig5_width,
+               fig6_collapse,
+               fig7_contacts,
+               fig_first_beads,
+               fig_front_energy,
+               fig_integrator_study,
+               fig_integrators,
+               fig_peaks_dt,
+)
+
+FIGURES = (fig1_displacements, fig2_velocities, fig3_traction, fig4_amplitude, fig5_width,
+           fig6_collapse, fig7_contacts, fig_front_energy, fig_first_beads, fig_integrators,
+           fig_integrator_study, fig_peaks_dt)

@@ -1,0 +1,53 @@
+"""``granchain reproduce``: rerun the whole paper and write every figure and number."""
+
+from __future__ import annotations
+
+import json
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+from .._version import __version__
+from .plan import Plan, paper_plan, quick_plan
+
+
+def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print) -> dict:
+    """Run every simulation of the paper (or its quick version), analyse, plot, report.
+
+    Writes ``out/report.html``, ``out/summary.json``, ``out/figures/*.png|pdf`` and
+    ``out/data/*.nc`` (the result behind every figure). Returns the summary.
+    """
+    from .. import figures
+    from ..figures.common import save
+    from . import report, summary
+    from .execute import execute
+
+    out = Path(out)
+    t0 = time.perf_counter()
+    plan: Plan = quick_plan() if quick else paper_plan()
+    log(f"granchain reproduce: {len(plan.runs)} simulations "
+        f"({'quick' if quick else 'full size'}) into {out}/")
+    ran = execute(plan.runs, out / "data", workers=workers, log=log)
+    t_sim = time.perf_counter() - t0
+    log("analysis")
+    s, notes = summary.compute(plan, ran["results"])
+    s["version"] = __version__
+    s["created"] = datetime.now(UTC).isoformat(timespec="seconds")
+    s["notes"] = notes
+    log("figures")
+    made = []
+    for module in figures.FIGURES:
+        fig = module.make(ran["results"], s, plan)
+        png, _pdf = save(fig, out / "figures", module.NAME)
+        made.append((module.NAME, module.CAPTION, png))
+        log(f"  {module.NAME}")
+    total = time.perf_counter() - t0
+    timing = {"total_s": total, "simulations_s": t_sim, "analysis_s": total - t_sim,
+              "workers": workers, "runs_s": ran["timings"]}
+    s["timing"] = timing
+    tmp = out / "summary.json.tmp"
+    tmp.write_text(json.dumps(s, indent=1, default=float))
+    tmp.replace(out / "summary.json")
+    report.write(out, s, notes, made, timing)
+    log(f"wrote {out / 'report.html'} and {out / 'summary.json'} ({total:.1f} s)")
+    return s

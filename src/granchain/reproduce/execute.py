@@ -1,0 +1,76 @@
+"""Run a plan's simulations on a pool of processes, one NetCDF file each.
+
+A run whose file already exists with the same configuration and status "completed" is
+not run again, so an interrupted ``granchain reproduce`` resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+from ..config import Chain, Config, Run, check_compatible
+from ..result import Result, load
+from .plan import RunSpec
+
+
+def _config_of(spec: RunSpec) -> Config:
+    chain, run = Chain(**spec.chain), Run(**spec.run)
+    check_compatible(chain, run)
+    return Config(chain=chain, run=run)
+
+
+def _is_done(spec: RunSpec, path: Path) -> bool:
+    if not path.exists():
+        return False
+    try:
+        res = load(path)
+    except Exception:  # a foreign or damaged file: run again
+        return False
+    stored = json.loads(res.data.attrs["config_json"])
+    return res.status == "completed" and stored == _config_of(spec).as_dict()
+
+
+def _run_one(spec: RunSpec, path: str) -> tuple[str, float]:
+    from ..integrate import run_simulation
+
+    cfg = _config_of(spec)
+    t0 = time.perf_counter()
+    res = run_simulation(cfg.chain, cfg.run)
+    res.save(path)
+    return spec.name, time.perf_counter() - t0
+
+
+def cost(spec: RunSpec) -> float:
+    """Rough relative cost (steps x beads x integrator factor), to start long runs first."""
+    factor = {"verlet": 1.0, "gear5": 2.5, "rk4": 6.0}[spec.run.get("integrator", "gear5")]
+    steps = spec.run["t_end"] / spec.run.get("dt", 1e-8)
+    return steps * spec.chain.get("n", 1500) * factor
+
+
+def execute(runs: list[RunSpec], data_dir: Path, workers: int = 2, log=print) -> dict:
+    """Run every spec not already done; return {name: Result} and wall times."""
+    data_dir.mkdir(parents=True, exist_ok=True)
+    paths = {s.name: data_dir / f"{s.name}.nc" for s in runs}
+    todo = [s for s in runs if not _is_done(s, paths[s.name])]
+    todo.sort(key=cost, reverse=True)
+    timings: dict[str, float] = {}
+    skipped = len(runs) - len(todo)
+    if skipped:
+        log(f"  {skipped} runs already done in {data_dir}, reused")
+    if todo:
+        workers = max(1, min(workers, len(todo), os.cpu_count() or 1))
+        log(f"  {len(todo)} runs on {workers} processes")
+        done = 0
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(_run_one, s, str(paths[s.name])) for s in todo]
+            for fut in as_completed(futures):
+                name, seconds = fut.result()
+                done += 1
+                timings[name] = seconds
+                log(f"  [{done}/{len(todo)}] {name} ({seconds:.1f} s)")
+    results: dict[str, Result] = {s.name: load(paths[s.name]) for s in runs}
+    return {"results": results, "timings": timings}

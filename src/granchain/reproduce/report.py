@@ -1,0 +1,155 @@
+"""The self-contained HTML report: figures embedded, every number from summary.json."""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+
+
+def _fmt(x, digits=5):
+    if x is None:
+        return "-"
+    if isinstance(x, float):
+        return f"{x:.{digits}g}"
+    return html.escape(str(x))
+
+
+def _row(cells, tag="td"):
+    return "<tr>" + "".join(f"<{tag}>{c}</{tag}>" for c in cells) + "</tr>"
+
+
+def _compare(paper, ours):
+    if isinstance(paper, (int, float)) and isinstance(ours, (int, float)) and paper:
+        return f"{ours / paper:.5f}"
+    return "-"
+
+
+def main_table(s: dict) -> str:
+    rows = [_row(["quantity", "paper", "ours", "ours / paper", "unit", "notes"], "th")]
+    for k, e in s["sound_speed"].items():
+        rows.append(_row([f"sound speed c_s, k = {k} N/m", _fmt(e["paper"], 6),
+                          _fmt(e["ours"], 6), _compare(e["paper"], e["ours"]), e["unit"],
+                          "c_s = 2R sqrt(k/m)"]))
+    for k, e in s["front_speed"].items():
+        rows.append(_row([f"front speed, k = {k} N/m", _fmt(e["paper"], 5), _fmt(e["ours"], 6),
+                          _compare(e["paper"], e["ours"]), e["unit"],
+                          f"{html.escape(e['method'])}; line fit {e['fitted']:.2f} +- "
+                          f"{e['stderr']:.2g}; ours/c_s = {e['ratio_to_sound_speed']:.5f}"]))
+    for key, label in (("alpha", "alpha (A ~ t^-alpha)"), ("beta", "beta (L ~ t^beta)")):
+        e = s[key]
+        rows.append(_row([label, _fmt(e["paper"]), f"{e['ours']:.4f} +- {e['stderr']:.1e}",
+                          _compare(e["paper"], e["ours"]), e["unit"],
+                          f"fit over [{e['window_s'][0]:.3g}, {e['window_s'][1]:.3g}] s"]))
+    e = s["v_f"]
+    rows.append(_row(["v_f (collapse)", _fmt(e["paper"], 6),
+                      f"{e['ours']:.2f} +- {e['stderr']:.2f}", _compare(e["paper"], e["ours"]),
+                      e["unit"], f"alpha = {e['alpha']:g}; joint fit v_f = "
+                      f"{e['joint_fit']['v_f']:.2f}, alpha = {e['joint_fit']['alpha']:.4f}; "
+                      f"centroid speed {e['centroid_speed']:.2f} m/s"]))
+    for integ, e in s["energy_error"].items():
+        rows.append(_row([f"max relative energy error, {integ}, dt = 1e-8 s",
+                          html.escape(e["paper_statement"]), _fmt(e["ours"], 3), "-",
+                          e["unit"], "over the main run"]))
+    e = s["secondary_peaks"]
+    o = e["ours"]
+    rows.append(_row(["secondary peaks at the final time", f"{e['paper']} visible",
+                      f"{o['agreed_from_front']} resolved", "-", e["unit"],
+                      f"raw {o['raw']}, agreed anywhere {o['agreed']}, agreed with Verlet "
+                      f"{o['agreed_with_verlet_from_front']}; {html.escape(e['definition'])}"]))
+    return "<table>" + "".join(rows) + "</table>"
+
+
+def robustness_table(s: dict) -> str:
+    rows = [_row(["k [N/m]", "delta0 [mm]", "alpha", "beta"], "th")]
+    for r in s["robustness"]["ours"]:
+        rows.append(_row([f"{r['stiffness_N_per_m']:.0e}", f"{r['delta0_m'] * 1e3:g}",
+                          f"{r['alpha']:.5f} +- {r['alpha_stderr']:.1e}",
+                          f"{r['beta']:.5f} +- {r['beta_stderr']:.1e}"]))
+    sp = s["robustness"]["spread"]
+    return ("<table>" + "".join(rows) + "</table>"
+            f"<p>Spread over the table: alpha {sp['alpha']:.2e}, beta {sp['beta']:.2e}. "
+            f"Paper: alpha = {s['robustness']['paper']['alpha']}, beta = "
+            f"{s['robustness']['paper']['beta']} for all. "
+            f"{html.escape(s['robustness']['note'])}</p>")
+
+
+def study_table(s: dict) -> str:
+    study = s["integrator_study"]["ours"]
+    dts = list(next(iter(next(iter(study.values())).values()))["max_energy_error"])
+    rows = [_row(["chain", "integrator", *[f"dt = {d} s" for d in dts], "order"], "th")]
+    for r, integs in study.items():
+        for integ, row in integs.items():
+            rows.append(_row([r, integ, *[f"{row['max_energy_error'][d]:.3e}" for d in dts],
+                              _fmt(row["order"], 3)]))
+    return "<table>" + "".join(rows) + "</table>"
+
+
+def peaks_table(s: dict) -> str:
+    e = s["secondary_peaks"]
+    rows = [_row(["dt [s]", "compared with", "raw", "agreed", "agreed from the front"], "th")]
+    for r in e["by_dt"]:
+        rows.append(_row([f"{r['dt_s']:g}", f"{r['compared_with_dt_s']:g}", r["raw"],
+                          r["agreed"], r["agreed_from_front"]]))
+    res = [_row(["bead", "x [m]", "amplitude [m/s]", "width [beads]", "speed [m/s]"], "th")]
+    for p in e["resolved"]:
+        res.append(_row([p["bead"], f"{p['position_m']:.3f}", f"{p['amplitude_m_per_s']:.4f}",
+                         p["width_beads"], _fmt(p["speed_m_per_s"], 6)]))
+    g = e["between_resolved_peaks"]
+    return ("<table>" + "".join(rows) + "</table><p>Resolved peaks at the final time:</p>"
+            "<table>" + "".join(res) + "</table>"
+            f"<p>Between the resolved peaks {g['fraction_moving_backwards']:.0%} of the beads "
+            f"move backwards and {g['fraction_of_contacts_open']:.0%} of their contacts are "
+            "open.</p>")
+
+
+def write(out: Path, summary: dict, notes: list[str], figures: list[tuple[str, str, Path]],
+          timing: dict) -> Path:
+    parts = ["<!doctype html><html><head><meta charset='utf-8'>",
+             "<title>granchain: Shock propagation in a granular chain, reproduced</title>",
+             "<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;"
+             "line-height:1.4}table{border-collapse:collapse;margin:1em 0;font-size:90%}"
+             "td,th{border:1px solid #bbb;padding:3px 6px;vertical-align:top}"
+             "figure{margin:2em 0}img{max-width:100%}figcaption{font-size:90%}"
+             ".note{background:#fff6dd;padding:.5em;border-left:3px solid #e0a000}</style>",
+             "</head><body>",
+             "<h1>Shock propagation in a granular chain, reproduced by granchain</h1>",
+             f"<p>E. Hascoet, H. J. Herrmann and V. Loreto. Generated by granchain "
+             f"{html.escape(summary['version'])} on {html.escape(summary['created'])}; "
+             f"{'quick mode (reduced size)' if summary['plan']['quick'] else 'full size'}: "
+             f"N = {summary['plan']['n']}, t_end = {summary['plan']['t_end_s']:g} s, "
+             f"dt = {summary['plan']['dt_s']:g} s. Every number below was computed by this "
+             "run; the paper's values are quoted.</p>",
+             "<h2>The paper's numbers beside ours</h2>", main_table(summary)]
+    if notes:
+        parts.append("<h3>Where we differ</h3>")
+        parts += [f"<p class='note'>{html.escape(n)}</p>" for n in notes]
+    parts += ["<h2>Figures</h2>"]
+    for name, caption, png in figures:
+        data = base64.b64encode(png.read_bytes()).decode()
+        parts.append(f"<figure id='{name}'><img alt='{name}' src='data:image/png;base64,{data}'>"
+                     f"<figcaption><b>{name}</b> (figures/{name}.png, .pdf). "
+                     f"{html.escape(caption)}</figcaption></figure>")
+    parts += ["<h2>Robustness of the exponents (section 4.1)</h2>", robustness_table(summary),
+              "<h2>Integrator study</h2>",
+              f"<p>Maximum relative energy error over t = 0 to "
+              f"{summary['integrator_study']['t_end_s']:g} s. "
+              f"{html.escape(summary['integrator_study']['order_definition'])}.</p>",
+              study_table(summary),
+              "<h2>Secondary peaks against dt</h2>", peaks_table(summary),
+              "<h2>Width exponent against the front threshold</h2><table>",
+              _row(["threshold (fraction of A)", "beta"], "th")]
+    parts += [_row([th, f"{v['beta']:.4f} +- {v['stderr']:.1e}"])
+              for th, v in summary["beta"]["by_threshold"].items()]
+    parts += ["</table>", "<h2>Time</h2>",
+              f"<p>Total {timing['total_s']:.1f} s wall: simulations "
+              f"{timing['simulations_s']:.1f} s on {timing['workers']} processes, analysis and "
+              f"figures {timing['analysis_s']:.1f} s. Longest runs: "
+              + ", ".join(f"{k} {v:.1f} s" for k, v in sorted(
+                  timing["runs_s"].items(), key=lambda kv: -kv[1])[:5]) + ".</p>",
+              "</body></html>"]
+    path = out / "report.html"
+    tmp = path.with_suffix(".html.tmp")
+    tmp.write_text("\n".join(parts))
+    tmp.replace(path)
+    return path

@@ -1,0 +1,232 @@
+"""From the plan's results to the numbers of the paper, ours beside theirs.
+
+Every number here is computed from the runs; the paper's values are quoted from
+Hascoet, Herrmann & Loreto with the precision they were printed with.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.stats import linregress
+
+from .. import analysis as an
+from .plan import PAPER_K, Plan, _name_k, peaks_run_name
+
+PAPER = {
+    "sound_speed": {1e8: 3170.47, 1e7: 1002.59, 1e6: 317.05},
+    "front_speed": {1e8: 3160.0, 1e7: 1000.0, 1e6: 316.0},
+    "alpha": 0.17,
+    "beta": 0.32,
+    "v_f": 1001.5,
+    "energy_error_gear5": 1e-6,
+    "secondary_peaks": 5,
+}
+#: half a unit of the last digit the paper printed
+PAPER_PRECISION = {"alpha": 0.005, "beta": 0.005, "v_f": 0.05, "front_speed": {
+    1e8: 5.0, 1e7: 0.5, 1e6: 0.5}}
+
+
+def _k_key(k: float) -> str:
+    return f"{k:.0e}"
+
+
+def _run_for_k(plan: Plan, k: float, d0: float = 5e-4) -> str:
+    return "main" if (k == PAPER_K and d0 == 5e-4) else f"{_name_k(k)}_d{d0 * 1e3:g}mm"
+
+
+def _peaks(result, t=None):
+    d = result.data
+    snap = d.isel(t_snap=-1) if t is None else d.sel(t_snap=t, method="nearest")
+    return an.find_peaks_behind_front(snap.v.values, d.x0.values)
+
+
+def _consecutive(agreed, peaks):
+    """How many peaks, counted from the front backwards, agree before the first that
+    does not."""
+    ids = {p.index for p in agreed}
+    count = 0
+    for p in peaks:
+        if p.index not in ids:
+            break
+        count += 1
+    return count
+
+
+def compute(plan: Plan, results: dict) -> tuple[dict, list[str]]:
+    main = results["main"]
+    chain = main.chain
+    notes: list[str] = []
+    window = an.fronts.default_window(main)
+    s: dict = {"plan": {"quick": plan.quick, "n": plan.n, "t_end_s": plan.t_end,
+                        "dt_s": plan.dt, "fit_window_s": list(window)}}
+
+    # sound speed and front speed (section 3)
+    s["sound_speed"], s["front_speed"] = {}, {}
+    for k in plan.stiffnesses:
+        res = results[_run_for_k(plan, k)]
+        f = math.sqrt(PAPER_K / k)
+        t1, t2 = 6e-3 * f * plan.scale, 1.4e-2 * f * plan.scale
+        measured = an.front_speed_between_maxima(res, t1, t2)
+        fitted, err = an.front_speed_fit(res)
+        s["sound_speed"][_k_key(k)] = {"paper": PAPER["sound_speed"][k],
+                                       "ours": res.chain.sound_speed, "unit": "m/s"}
+        s["front_speed"][_k_key(k)] = {
+            "paper": PAPER["front_speed"][k], "ours": measured, "unit": "m/s",
+            "method": f"beads between the front maxima at t = {t1:.4g} and {t2:.4g} s",
+            "fitted": fitted, "stderr": err,
+            "ratio_to_sound_speed": measured / res.chain.sound_speed}
+
+    # amplitude and width exponents (section 4.1)
+    amp = an.amplitude_decay(main)
+    wid = an.width_growth(main)
+    s["alpha"] = {"paper": PAPER["alpha"], "ours": -amp.exponent, "stderr": amp.stderr,
+                  "unit": "1", "window_s": [amp.t_min, amp.t_max], "fit": amp.as_dict()}
+    by_threshold = an.width_exponent_by_threshold(main, plan.width_thresholds)
+    s["beta"] = {"paper": PAPER["beta"], "ours": wid.exponent, "stderr": wid.stderr,
+                 "unit": "1", "window_s": [wid.t_min, wid.t_max], "fit": wid.as_dict(),
+                 "front_threshold": main.run.front_threshold,
+                 "by_threshold": {f"{th:g}": {"beta": f.exponent, "stderr": f.stderr}
+                                  for th, f in by_threshold.items()}}
+    sens = {}
+    t_end = float(main.data.t[-1])
+    for lo in (t_end / 50, t_end / 14, t_end / 5):
+        sens[f"{lo:.3g}"] = {"alpha": -an.amplitude_decay(main, (lo, t_end)).exponent,
+                             "beta": an.width_growth(main, (lo, t_end)).exponent}
+    s["exponent_window_sensitivity"] = sens
+    for key, fit in (("alpha", s["alpha"]), ("beta", s["beta"])):
+        diff = abs(fit["ours"] - fit["paper"])
+        if diff > PAPER_PRECISION[key] + 2 * fit["stderr"]:
+            other = [v[key] for v in sens.values()]
+            notes.append(
+                f"{key}: ours {fit['ours']:.4f} +- {fit['stderr']:.1e} (fit over "
+                f"[{fit['window_s'][0]:.3g}, {fit['window_s'][1]:.3g}] s) differs from the "
+                f"paper's {fit['paper']} by {diff:.3f}, more than its printed precision. "
+                f"Moving the start of the fit window gives {min(other):.4f} to "
+                f"{max(other):.4f}; Hinch's energy argument gives "
+                f"{'1/6' if key == 'alpha' else '1/3'} = "
+                f"{1 / 6 if key == 'alpha' else 1 / 3:.4f}. The paper does not state its fit "
+                "window or its width threshold; we keep our stated definitions.")
+
+    # scaling collapse (Fig. 6)
+    col = an.best_collapse(main, plan.collapse_times, alpha=PAPER["alpha"])
+    joint = an.best_collapse(main, plan.collapse_times, alpha=None)
+    s["v_f"] = {"paper": PAPER["v_f"], "ours": col.v_f, "stderr": col.v_f_uncertainty,
+                "unit": "m/s", "alpha": col.alpha, "beta_prime": col.beta,
+                "collapse_quality": col.quality,
+                "uncertainty_definition": "half-width of the v_f interval where the collapse "
+                "quality Q stays below 2 Q_min",
+                "joint_fit": {"v_f": joint.v_f, "alpha": joint.alpha, "quality": joint.quality},
+                "centroid_speed": an.front_speed_fit(main, series="front_centroid")[0],
+                "sound_speed": chain.sound_speed}
+    if abs(col.v_f - PAPER["v_f"]) > PAPER_PRECISION["v_f"] + 2 * col.v_f_uncertainty:
+        notes.append(f"v_f: ours {col.v_f:.2f} +- {col.v_f_uncertainty:.2f} m/s differs from "
+                     f"the paper's {PAPER['v_f']} m/s beyond both uncertainties.")
+
+    # energy conservation at dt = 1e-8 over the main run
+    s["energy_error"] = {}
+    for integ, name in (("gear5", "main"), ("verlet", "main_verlet"), ("rk4", "main_rk4")):
+        err = float(results[name].data.energy_error.max())
+        s["energy_error"][integ] = {
+            "paper": PAPER["energy_error_gear5"] if integ == "gear5" else None,
+            "paper_statement": {"gear5": "relative error lower than 1e-6",
+                                "rk4": "less precise than Gear5",
+                                "verlet": "not able to give a good enough precision"}[integ],
+            "ours": err, "unit": "1"}
+
+    # secondary peaks (section 4.2)
+    front, peaks = _peaks(main)
+    by_dt = []
+    for pdt in plan.peak_dts:
+        a = results[peaks_run_name(plan, pdt)]
+        b = results[peaks_run_name(plan, pdt / 2)]
+        _, pa = _peaks(a)
+        _, pb = _peaks(b)
+        agreed = an.matching_peaks(pa, pb)
+        by_dt.append({"dt_s": pdt, "compared_with_dt_s": pdt / 2, "raw": len(pa),
+                      "agreed": len(agreed), "agreed_from_front": _consecutive(agreed, pa)})
+    _, p_verlet = _peaks(results["main_verlet"])
+    by_integrator = an.matching_peaks(peaks, p_verlet)
+    main_row = next(r for r in by_dt if r["dt_s"] == plan.dt)
+    n_resolved = main_row["agreed_from_front"]
+    tracks = [(t, _peaks(main, t)[1]) for t in plan.peak_times]
+    speeds = an.peaks.peak_speeds([(t, p[:n_resolved]) for t, p in tracks]) if n_resolved else []
+    backward, open_ = an.gaps_between_peaks(main.data.v.values[-1], main.data.u.values[-1],
+                                            peaks[:max(n_resolved, 2)])
+    s["secondary_peaks"] = {
+        "paper": PAPER["secondary_peaks"],
+        "ours": {"raw": len(peaks), "agreed": main_row["agreed"],
+                 "agreed_from_front": n_resolved,
+                 "agreed_with_verlet_from_front": _consecutive(by_integrator, peaks)},
+        "unit": "peaks", "time_s": plan.t_end,
+        "definition": f"forward-moving runs of beads behind the front with amplitude >= "
+                      f"{an.peaks.MIN_FRACTION:g} x the front's; agreed: same bead within "
+                      f"{an.peaks.POSITION_TOL} and amplitude within "
+                      f"{an.peaks.AMPLITUDE_TOL:.0%} in the run at dt/2",
+        "resolved": [{"bead": p.index, "position_m": p.position, "amplitude_m_per_s":
+                      p.amplitude, "width_beads": p.width,
+                      "speed_m_per_s": speeds[i] if i < len(speeds) else None}
+                     for i, p in enumerate(peaks[:n_resolved])],
+        "by_dt": by_dt,
+        "between_resolved_peaks": {"fraction_moving_backwards": backward,
+                                   "fraction_of_contacts_open": open_},
+    }
+    if n_resolved != PAPER["secondary_peaks"]:
+        notes.append(
+            f"secondary peaks: {n_resolved} peaks behind the front agree between dt = "
+            f"{plan.dt:g} s and dt/2 (the paper saw five at dt = 1e-8 s); "
+            f"{len(peaks)} forward-moving runs above {an.peaks.MIN_FRACTION:g} A are found in "
+            "all, most of them in the disordered region nearer the wall, where runs at "
+            "different dt disagree. A one-ulp change of delta0 grows by ~1e4 within 1.5 ms "
+            "in this chain (tests/test_physics.py), so that region is sensitive to every "
+            "rounding: the 'numerical noise' of the paper.")
+
+    # integrator study: max energy error against dt, and the measured order
+    study = {}
+    for r in (0.0, 1.0):
+        rows = {}
+        for integ in ("verlet", "rk4", "gear5"):
+            errs = {f"{d:g}": float(results[f"study_{integ}_r{r:g}_dt{d:g}"]
+                                    .data.energy_error.max()) for d in plan.study_dts}
+            dts = np.array(plan.study_dts)
+            vals = np.array(list(errs.values()))
+            ok = vals > 1e-14  # below that, rounding
+            order = (float(linregress(np.log(dts[ok]), np.log(vals[ok])).slope)
+                     if ok.sum() >= 2 else None)
+            rows[integ] = {"max_energy_error": errs, "order": order}
+        study[f"r={r:g}"] = rows
+    s["integrator_study"] = {
+        "paper": "Verlet not precise enough; Gear5 more precise than RK4; Gear5 < 1e-6 at "
+                 "dt = 1e-8 s",
+        "ours": study, "unit": "1", "t_end_s": plan.study_t_end,
+        "order_definition": "slope of log(max relative energy error) against log(dt)"}
+
+    # robustness of the exponents (section 4.1)
+    rows = []
+    for k in plan.stiffnesses:
+        for d0 in plan.overlaps:
+            res = results[_run_for_k(plan, k, d0)]
+            a, w = an.amplitude_decay(res), an.width_growth(res)
+            rows.append({"stiffness_N_per_m": k, "delta0_m": d0, "alpha": -a.exponent,
+                         "alpha_stderr": a.stderr, "beta": w.exponent, "beta_stderr": w.stderr})
+    alphas = [r["alpha"] for r in rows]
+    betas = [r["beta"] for r in rows]
+    s["robustness"] = {"paper": {"alpha": PAPER["alpha"], "beta": PAPER["beta"]},
+                       "ours": rows, "unit": "1",
+                       "spread": {"alpha": max(alphas) - min(alphas),
+                                  "beta": max(betas) - min(betas)},
+                       "note": "With F = k delta theta(delta) the model is exactly scale "
+                               "invariant: u(t; k, delta0) = delta0 U(t sqrt(k/m)). Runs at "
+                               "another k use dt and t_end scaled by sqrt(1e7/k), so the "
+                               "exponents can differ only by rounding."}
+
+    # the front's energy (the paper's commented-out figure)
+    e = main.data.front_energy.values
+    e0 = float(main.data.energy[0])
+    s["front_energy"] = {"ours": {"fraction_at_fit_start": float(
+        e[np.searchsorted(main.data.t.values, window[0])] / e0),
+        "fraction_at_end": float(e[-1] / e0)}, "unit": "1",
+        "definition": "kinetic energy of the front's beads and elastic energy of its "
+                      "contacts, over the injected energy k delta0^2 / 2"}
+    return s, notes
