@@ -7,10 +7,14 @@ progress update); samples of the energy and the front are taken inside it.
 
 from __future__ import annotations
 
+import json
 import math
+import os
+import tempfile
 import time
 from dataclasses import dataclass
 from functools import cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -19,7 +23,7 @@ from . import reference
 from ._kernels import steppers
 from ._kernels.observe import FIELDS, N_FIELDS
 from ._version import __version__
-from .config import Chain, Run, check_compatible
+from .config import Chain, Config, Run, check_compatible
 from .errors import ConfigError
 from .result import Result, build_dataset
 
@@ -149,139 +153,286 @@ def simulate(chain: Chain | None = None, *, initial: tuple[Any, Any] | None = No
     return run_simulation(chain, run, initial=initial, progress=progress)
 
 
-def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = False) -> Result:
-    """:func:`simulate` for an already validated (chain, run) pair."""
-    wall_start = time.perf_counter()
-    spec = INTEGRATORS[run.integrator]
-    n, dt = chain.n, run.dt
-    lo = 1 if chain.left_end == "held" else 0
-    mass = np.full(n, chain.mass)
-    inv_mass = 1.0 / mass
-    if initial is None:
-        u0 = np.zeros(n)
-        u0[0] = chain.delta0
-        v0 = np.zeros(n)
-    else:
-        u0, v0 = (np.array(x, dtype=np.float64) for x in initial)
-        if u0.shape != (n,) or v0.shape != (n,):
-            raise ConfigError(f"invalid initial state: arrays of shape ({n},) expected, "
-                              f"got {u0.shape} and {v0.shape}")
-        if lo == 1:
-            v0[0] = 0.0
-    y = np.ascontiguousarray(spec.initial_state(chain, u0, v0, inv_mass, lo, dt))
-    work = np.zeros((steppers.WORK_ROWS[spec.kernel], n))
-    work[:, :lo] = y[0, :lo]  # stage positions of a held bead are its position
-    integ = spec.kernel(float(dt))
-    law = chain.contact.kernel_law()
-    v_scale = spec.velocity_scale(dt)
-    segment = steppers.run_segment
+def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = False,
+                   checkpoint: str | os.PathLike | None = None,
+                   checkpoint_every: float = 60.0) -> Result:
+    """:func:`simulate` for an already validated (chain, run) pair.
 
-    n_total = run.n_steps
-    stride = int(round(run.sample_every / dt))
-    samples = np.zeros((n_total // stride + 1, N_FIELDS))
-    obs = np.array([0.0, run.front_threshold, run.leading_threshold, run.max_energy_error])
-    moving = np.nonzero(np.any(y != 0.0, axis=0))[0]
-    active = int(max(moving[-1] + 1 if moving.size else 0, lo))  # one past the last nonzero
+    With ``checkpoint`` the full state is written there every ``checkpoint_every``
+    seconds of wall time and when the run is interrupted (Ctrl-C, SIGTERM); see
+    :class:`Simulation` to resume from it.
+    """
+    sim = Simulation(chain, run, initial=initial)
+    sim.advance(progress=progress, checkpoint=checkpoint, checkpoint_every=checkpoint_every)
+    return sim.result()
 
-    # compile (or load from cache) before the clock for the run starts
-    t_compile = time.perf_counter()
-    steppers.observe_now(law, y, mass, lo, active, v_scale, obs, samples[0],
-                         run.flush_subnormals)
-    obs[0] = samples[0, 1]  # E(0)
-    steppers.observe_now(law, y, mass, lo, active, v_scale, obs, samples[0],
-                         run.flush_subnormals)
-    segment(integ, law, y, work, inv_mass, mass, lo, run.window, active, 0, 0,
-                         stride, samples, 1, v_scale, obs, run.flush_subnormals)
-    compile_s = time.perf_counter() - t_compile
 
-    snap_steps = sorted(set(_steps_of(run.snapshot_times, dt)))
-    contact_stride = int(round(run.contacts_every / dt))
-    contact_steps = (list(range(contact_stride, n_total + 1, contact_stride))
-                     if run.record_contacts else [])
-    n_contacts = min(run.contacts_first, n - 1)
-    events = sorted(set(snap_steps) | set(contact_steps))
-    snaps_u, snaps_v, snap_t = [], [], []
-    contacts, contact_t = [], []
+CHECKPOINT_FORMAT = "granchain-checkpoint"
+CHECKPOINT_VERSION = 1
 
-    def record(step_no):
-        if step_no in snap_set:
-            snaps_u.append(y[0].copy())
-            snaps_v.append(y[1] * v_scale)
-            snap_t.append(step_no * dt)
-        if step_no in contact_set:
-            contacts.append((y[0, :n_contacts] - y[0, 1:n_contacts + 1] > 0).astype(np.int8))
-            contact_t.append(step_no * dt)
 
-    snap_set, contact_set = set(snap_steps), set(contact_steps)
-    record(0)
+class Simulation:
+    """One run in progress: the integrator's state and everything recorded so far.
 
-    bar = None
-    if progress:
-        from tqdm import tqdm
+    ``advance()`` runs it (to the end, or until interrupted); ``save_checkpoint()`` and
+    ``Simulation.from_checkpoint()`` stop and resume it; the resumed run's result is bit
+    for bit the uninterrupted one's. ``result()`` gives the :class:`Result`.
+    """
 
-        bar = tqdm(total=n_total, unit="step", unit_scale=True, dynamic_ncols=True,
-                   desc=f"{spec.name} N={n}", leave=True)
+    def __init__(self, chain: Chain, run: Run, *, initial=None):
+        self.chain, self.run = chain, run
+        self.spec = INTEGRATORS[run.integrator]
+        n, dt = chain.n, run.dt
+        self.lo = 1 if chain.left_end == "held" else 0
+        self.mass = np.full(n, chain.mass)
+        self.inv_mass = 1.0 / self.mass
+        if initial is None:
+            u0 = np.zeros(n)
+            u0[0] = chain.delta0
+            v0 = np.zeros(n)
+        else:
+            u0, v0 = (np.array(x, dtype=np.float64) for x in initial)
+            if u0.shape != (n,) or v0.shape != (n,):
+                raise ConfigError(f"invalid initial state: arrays of shape ({n},) expected, "
+                                  f"got {u0.shape} and {v0.shape}")
+            if self.lo == 1:
+                v0[0] = 0.0
+        self.y = np.ascontiguousarray(self.spec.initial_state(chain, u0, v0, self.inv_mass,
+                                                              self.lo, dt))
+        self.work = np.zeros((steppers.WORK_ROWS[self.spec.kernel], n))
+        self.work[:, :self.lo] = self.y[0, :self.lo]  # stage positions of a held bead
+        self.stride = int(round(run.sample_every / dt))
+        self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
+        self.obs = np.array([0.0, run.front_threshold, run.leading_threshold,
+                             run.max_energy_error])
+        moving = np.nonzero(np.any(self.y != 0.0, axis=0))[0]
+        self.active = int(max(moving[-1] + 1 if moving.size else 0, self.lo))
+        self.step_no, self.n_samples, self.bead_steps = 0, 1, 0
+        self.state, self.message = "running", "running"
+        self.snap_t, self.snap_u, self.snap_v = [], [], []
+        self.contact_t, self.contacts = [], []
+        self.run_s, self.compile_s = 0.0, 0.0
+        self._setup_schedule()
+        self._compile()
+        law = self.law
+        steppers.observe_now(law, self.y, self.mass, self.lo, self.active, self.v_scale,
+                             self.obs, self.samples[0], run.flush_subnormals)
+        self.obs[0] = self.samples[0, 1]  # E(0)
+        steppers.observe_now(law, self.y, self.mass, self.lo, self.active, self.v_scale,
+                             self.obs, self.samples[0], run.flush_subnormals)
+        self._record(0)
 
-    step_no, n_samples, status = 0, 1, 0
-    bead_steps = 0
-    chunk = 1000
-    ev = 0
-    state = "completed"
-    message = "completed"
-    t_run = time.perf_counter()
-    try:
-        while step_no < n_total:
-            while ev < len(events) and events[ev] <= step_no:
-                ev += 1
-            target = min(n_total, events[ev] if ev < len(events) else n_total, step_no + chunk)
-            t0 = time.perf_counter()
-            before = active
-            step_no_new, active, n_samples, status = segment(
-                integ, law, y, work, inv_mass, mass, lo, run.window, active, step_no,
-                target - step_no, stride, samples, n_samples, v_scale, obs,
-                run.flush_subnormals)
-            elapsed = time.perf_counter() - t0
-            bead_steps += (step_no_new - step_no) * (min(n, (before + active) // 2 + 2)
-                                                     if run.window else n)
-            if elapsed > 0:
-                rate = (step_no_new - step_no) / elapsed
-                chunk = int(min(max(rate * SEGMENT_WALL_TIME, 100), 10_000_000))
+    # -- set-up shared by a fresh start and a resumption
+    def _setup_schedule(self):
+        run, dt, n = self.run, self.run.dt, self.chain.n
+        self.integ = self.spec.kernel(float(dt))
+        self.law = self.chain.contact.kernel_law()
+        self.v_scale = self.spec.velocity_scale(dt)
+        self.snap_set = set(_steps_of(run.snapshot_times, dt))
+        contact_stride = int(round(run.contacts_every / dt))
+        self.contact_set = (set(range(contact_stride, run.n_steps + 1, contact_stride))
+                            if run.record_contacts else set())
+        self.n_contacts = min(run.contacts_first, n - 1)
+        self.events = sorted(self.snap_set | self.contact_set)
+
+    def _compile(self):
+        # compile (or load from numba's cache) before the clock for the run starts
+        t0 = time.perf_counter()
+        scratch = self.samples[:1].copy()
+        steppers.run_segment(self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
+                             self.lo, self.run.window, self.active, self.step_no, 0,
+                             self.stride, scratch, 0, self.v_scale, self.obs,
+                             self.run.flush_subnormals)
+        self.compile_s += time.perf_counter() - t0
+
+    def _record(self, step_no):
+        y, dt, nc = self.y, self.run.dt, self.n_contacts
+        if step_no in self.snap_set:
+            self.snap_u.append(y[0].copy())
+            self.snap_v.append(y[1] * self.v_scale)
+            self.snap_t.append(step_no * dt)
+        if step_no in self.contact_set:
+            self.contacts.append((y[0, :nc] - y[0, 1:nc + 1] > 0).astype(np.int8))
+            self.contact_t.append(step_no * dt)
+
+    @property
+    def finished(self) -> bool:
+        return self.state in ("completed", "failed")
+
+    def advance(self, *, progress: bool = False, checkpoint=None,
+                checkpoint_every: float = 60.0) -> str:
+        """Run to the end (or to a fault, or until interrupted); return the state.
+
+        On KeyboardInterrupt (Ctrl-C; the CLI turns SIGTERM into one) the state is
+        "interrupted", a checkpoint is written when ``checkpoint`` is set, and the
+        exception is not re-raised.
+        """
+        run, n, dt = self.run, self.chain.n, self.run.dt
+        n_total = run.n_steps
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=n_total, initial=self.step_no, unit="step", unit_scale=True,
+                       dynamic_ncols=True, desc=f"{self.spec.name} N={n}", leave=True)
+        chunk = 1000
+        ev = 0
+        last_checkpoint = time.perf_counter()
+        self.state = "running"
+        try:
+            while self.step_no < n_total:
+                while ev < len(self.events) and self.events[ev] <= self.step_no:
+                    ev += 1
+                next_event = self.events[ev] if ev < len(self.events) else n_total
+                target = min(n_total, next_event, self.step_no + chunk)
+                t0 = time.perf_counter()
+                before = self.active
+                step_no, self.active, self.n_samples, status = steppers.run_segment(
+                    self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
+                    self.lo, run.window, self.active, self.step_no, target - self.step_no,
+                    self.stride, self.samples, self.n_samples, self.v_scale, self.obs,
+                    run.flush_subnormals)
+                elapsed = time.perf_counter() - t0
+                self.run_s += elapsed
+                done = step_no - self.step_no
+                self.bead_steps += done * (min(n, (before + self.active) // 2 + 2)
+                                           if run.window else n)
+                if elapsed > 0:
+                    chunk = int(min(max(done / elapsed * SEGMENT_WALL_TIME, 100), 10_000_000))
+                if bar is not None:
+                    bar.update(done)
+                    bar.set_postfix_str(f"t={step_no * dt:.4g} s", refresh=False)
+                self.step_no = step_no
+                if status != 0:
+                    self.state = "failed"
+                    self.message = _fault_message(status, self.samples[self.n_samples - 1],
+                                                  step_no, self.y, run)
+                    break
+                self._record(step_no)
+                if checkpoint is not None and time.perf_counter() - last_checkpoint \
+                        >= checkpoint_every and self.step_no < n_total:
+                    self.save_checkpoint(checkpoint)
+                    last_checkpoint = time.perf_counter()
+            else:
+                self.state, self.message = "completed", "completed"
+        except KeyboardInterrupt:
+            self.state = "interrupted"
+            self.message = (f"interrupted at step {self.step_no} "
+                            f"(t = {self.step_no * dt:.6g} s)")
+            if checkpoint is not None:
+                self.save_checkpoint(checkpoint)
+        finally:
             if bar is not None:
-                bar.update(step_no_new - step_no)
-                bar.set_postfix_str(f"t={step_no_new * dt:.4g} s", refresh=False)
-            step_no = step_no_new
-            if status != 0:
-                state = "failed"
-                message = _fault_message(status, samples[n_samples - 1], step_no, y, run)
-                break
-            record(step_no)
-    except KeyboardInterrupt:
-        state = "interrupted"
-        message = f"interrupted by the user at step {step_no} (t = {step_no * dt:.6g} s)"
-    finally:
-        if bar is not None:
-            bar.close()
-    run_s = time.perf_counter() - t_run
+                bar.close()
+        return self.state
 
-    diagnostics = {
-        "steps": step_no,
-        "compile_s": compile_s,
-        "run_s": run_s,
-        "wall_time_s": time.perf_counter() - wall_start,
-        "bead_steps": int(bead_steps) if run.window else n * step_no,
-        "dt_stability_limit": min(2.0, spec.stability) / chain.omega_max,
-        "granchain_version": __version__,
-    }
-    snaps = (np.array(snap_t), np.array(snaps_u).reshape(-1, n),
-             np.array(snaps_v).reshape(-1, n))
-    contact_map = None
-    if run.record_contacts:
-        contact_map = (np.array(contact_t),
-                       np.array(contacts, dtype=np.int8).reshape(-1, n_contacts))
-    data = build_dataset(chain, run, samples[:n_samples], FIELDS, snaps=snaps,
-                         contacts=contact_map, status=state, message=message,
-                         diagnostics=diagnostics)
-    return Result(data)
+    def result(self) -> Result:
+        chain, run, n = self.chain, self.run, self.chain.n
+        diagnostics = {
+            "steps": self.step_no,
+            "compile_s": self.compile_s,
+            "run_s": self.run_s,
+            "wall_time_s": self.compile_s + self.run_s,
+            "bead_steps": int(self.bead_steps) if run.window else n * self.step_no,
+            "dt_stability_limit": min(2.0, self.spec.stability) / chain.omega_max,
+            "granchain_version": __version__,
+        }
+        snaps = (np.array(self.snap_t), np.array(self.snap_u).reshape(-1, n),
+                 np.array(self.snap_v).reshape(-1, n))
+        contact_map = None
+        if run.record_contacts:
+            contact_map = (np.array(self.contact_t),
+                           np.array(self.contacts, dtype=np.int8).reshape(-1, self.n_contacts))
+        state = "interrupted" if self.state == "running" else self.state
+        data = build_dataset(chain, run, self.samples[:self.n_samples], FIELDS, snaps=snaps,
+                             contacts=contact_map, status=state, message=self.message,
+                             diagnostics=diagnostics)
+        return Result(data)
+
+    # -- checkpoints
+    def save_checkpoint(self, path) -> Path:
+        """Write the complete state atomically (temporary file, fsync, rename)."""
+        path = Path(path)
+        meta = {"format": CHECKPOINT_FORMAT, "format_version": CHECKPOINT_VERSION,
+                "granchain_version": __version__,
+                "config": Config(chain=self.chain, run=self.run).as_dict(),
+                "step": self.step_no, "active": self.active, "n_samples": self.n_samples,
+                "bead_steps": int(self.bead_steps), "run_s": self.run_s,
+                "compile_s": self.compile_s, "out": getattr(self, "out", None)}
+        n = self.chain.n
+        arrays = {
+            "meta": np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
+            "y": self.y, "work": self.work, "obs": self.obs,
+            "samples": self.samples[:self.n_samples],
+            "snap_t": np.array(self.snap_t), "snap_u": np.array(self.snap_u).reshape(-1, n),
+            "snap_v": np.array(self.snap_v).reshape(-1, n),
+            "contact_t": np.array(self.contact_t),
+            "contacts": np.array(self.contacts, dtype=np.int8).reshape(-1, self.n_contacts),
+        }
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                np.savez(fh, **arrays)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return path
+
+    @classmethod
+    def from_checkpoint(cls, path) -> Simulation:
+        """Resume a run from a checkpoint written by :meth:`save_checkpoint`."""
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                meta = json.loads(bytes(z["meta"]).decode())
+                arrays = {k: z[k] for k in z.files if k != "meta"}
+        except FileNotFoundError:
+            raise ConfigError(f"checkpoint '{path}' does not exist") from None
+        except Exception:
+            raise ConfigError(f"'{path}' is not a readable granchain checkpoint "
+                              "(corrupt or another kind of file)") from None
+        if meta.get("format") != CHECKPOINT_FORMAT:
+            raise ConfigError(f"'{path}' is not a granchain checkpoint")
+        if meta.get("format_version") != CHECKPOINT_VERSION:
+            raise ConfigError(f"checkpoint '{path}' has format version "
+                              f"{meta.get('format_version')}; this granchain reads "
+                              f"{CHECKPOINT_VERSION}")
+        chain = Chain(**meta["config"]["chain"])
+        run = Run(**meta["config"]["run"])
+        self = cls.__new__(cls)
+        self.chain, self.run = chain, run
+        self.spec = INTEGRATORS[run.integrator]
+        n = chain.n
+        self.lo = 1 if chain.left_end == "held" else 0
+        self.mass = np.full(n, chain.mass)
+        self.inv_mass = 1.0 / self.mass
+        self.stride = int(round(run.sample_every / run.dt))
+        expected = (steppers.STATE_ROWS[self.spec.kernel], n)
+        if arrays["y"].shape != expected:
+            raise ConfigError(f"checkpoint '{path}' is corrupt: state of shape "
+                              f"{arrays['y'].shape}, expected {expected}")
+        self.y = np.ascontiguousarray(arrays["y"])
+        self.work = np.ascontiguousarray(arrays["work"])
+        self.obs = arrays["obs"].copy()
+        self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
+        self.samples[:meta["n_samples"]] = arrays["samples"]
+        self.step_no, self.active = int(meta["step"]), int(meta["active"])
+        self.n_samples, self.bead_steps = int(meta["n_samples"]), int(meta["bead_steps"])
+        self.run_s, self.compile_s = float(meta["run_s"]), float(meta["compile_s"])
+        self.state, self.message = "interrupted", "resumed"
+        self.snap_t = list(arrays["snap_t"])
+        self.snap_u = list(arrays["snap_u"])
+        self.snap_v = list(arrays["snap_v"])
+        self.contact_t = list(arrays["contact_t"])
+        self.contacts = list(arrays["contacts"])
+        self.out = meta.get("out")
+        self._setup_schedule()
+        self._compile()
+        return self
 
 
 def _fault_message(status, row, step_no, y, run) -> str:
@@ -291,6 +442,7 @@ def _fault_message(status, row, step_no, y, run) -> str:
     if status == 1:
         return (f"non-finite state at t = {t:.6g} s (step {step_no}){where}: the run is "
                 f"unstable; try a smaller dt (now {run.dt:g} s)")
+    bead = int(np.argmax(np.abs(y[1])))
     return (f"relative energy error {row[2]:.3g} exceeds max_energy_error = "
-            f"{run.max_energy_error:g} at t = {t:.6g} s (step {step_no}); try a smaller dt "
-            f"(now {run.dt:g} s) or another integrator")
+            f"{run.max_energy_error:g} at t = {t:.6g} s (step {step_no}), fastest bead "
+            f"{bead}; try a smaller dt (now {run.dt:g} s) or another integrator")

@@ -171,7 +171,9 @@ def atomic_write_dataset(data: xr.Dataset, path: Path) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
-        data.to_netcdf(tmp, engine=ENGINE)
+        encoding = {name: {"compression": "gzip", "compression_opts": 4}
+                    for name in data.data_vars if data[name].size > 1024}
+        data.to_netcdf(tmp, engine=ENGINE, encoding=encoding)
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)

@@ -66,13 +66,13 @@ def build(quick: bool) -> Plan:
         quick=quick, n=n, t_end=t_end, scale=scale, dt=dt,
         fig1_times=tuple(t * scale for t in (6e-3, 1e-2, 1.4e-2)),
         collapse_times=tuple(t * scale for t in (3e-3, 6e-3, 9e-3, 1.2e-2)),
-        peak_times=tuple(t * scale for t in (1.2e-2, 1.3e-2, 1.4e-2)),
+        peak_times=tuple(t * scale for t in np.linspace(1.0e-2, 1.4e-2, 9)),
         traction_ratios=(1.0, 0.3, 0.0) if quick else (1.0, 0.5, 0.25, 0.1, 0.0),
         fig3_time=1e-2 * scale,
         stiffnesses=(1e6, 1e7, 1e8),
         overlaps=(5e-4,) if quick else (3e-4, 5e-4, 7e-4),
         peak_dts=(2e-8, 1e-8) if quick else (2e-8, 1e-8, 5e-9),
-        study_dts=(1e-7, 1e-8) if quick else (1e-7, 1e-8, 1e-9),
+        study_dts=(4e-7, 1e-7, 1e-8) if quick else (4e-7, 2e-7, 1e-7, 1e-8, 1e-9),
         study_t_end=2e-4 if quick else 1e-3,
         contacts_until=2.5e-3 * scale,
         first_beads_until=9e-5,
@@ -118,7 +118,7 @@ def build(quick: bool) -> Plan:
                 runs.append(RunSpec(f"study_{integ}_r{r:g}_dt{sdt:g}",
                                     dict(chain, traction_ratio=r),
                                     dict(t_end=p.study_t_end, dt=sdt, integrator=integ,
-                                         snapshots=[], sample_every=max(1e-7, sdt)),
+                                         snapshots=[], sample_every=4e-7),
                                     "integrator study: energy error against dt"))
     p.runs = runs
     return p

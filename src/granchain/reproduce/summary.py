@@ -28,6 +28,14 @@ PAPER_PRECISION = {"alpha": 0.005, "beta": 0.005, "v_f": 0.05, "front_speed": {
     1e8: 5.0, 1e7: 0.5, 1e6: 0.5}}
 
 
+#: relative energy errors below this are rounding (sums of ~1e3 terms)
+ROUNDOFF_FLOOR = 1e-12
+
+
+def _fmt_order(order):
+    return "-" if order is None else f"{order:.2f}"
+
+
 def _k_key(k: float) -> str:
     return f"{k:.0e}"
 
@@ -173,9 +181,17 @@ def compute(plan: Plan, results: dict) -> tuple[dict, list[str]]:
                                    "fraction_of_contacts_open": open_},
     }
     if n_resolved != PAPER["secondary_peaks"]:
+        counts = ", ".join(f"{r['agreed_from_front']} at dt = {r['dt_s']:g} s" for r in by_dt)
+        with_verlet = s["secondary_peaks"]["ours"]["agreed_with_verlet_from_front"]
+        finer = [r["agreed_from_front"] for r in sorted(by_dt, key=lambda r: -r["dt_s"])]
+        grows = all(b > a for a, b in zip(finer[:-1], finer[1:], strict=True))
+        trend = ("grows as dt decreases, as the paper says" if grows else
+                 "does not grow steadily as dt decreases, unlike the paper's 'one more peak "
+                 "for each tenfold smaller dt'")
         notes.append(
             f"secondary peaks: {n_resolved} peaks behind the front agree between dt = "
-            f"{plan.dt:g} s and dt/2 (the paper saw five at dt = 1e-8 s); "
+            f"{plan.dt:g} s and dt/2, {with_verlet} between gear5 and verlet (the paper saw "
+            f"five at dt = 1e-8 s). Against dt: {counts}: the count {trend}. "
             f"{len(peaks)} forward-moving runs above {an.peaks.MIN_FRACTION:g} A are found in "
             "all, most of them in the disordered region nearer the wall, where runs at "
             "different dt disagree. A one-ulp change of delta0 grows by ~1e4 within 1.5 ms "
@@ -191,16 +207,32 @@ def compute(plan: Plan, results: dict) -> tuple[dict, list[str]]:
                                     .data.energy_error.max()) for d in plan.study_dts}
             dts = np.array(plan.study_dts)
             vals = np.array(list(errs.values()))
-            ok = vals > 1e-14  # below that, rounding
+            ok = vals > ROUNDOFF_FLOOR
             order = (float(linregress(np.log(dts[ok]), np.log(vals[ok])).slope)
                      if ok.sum() >= 2 else None)
             rows[integ] = {"max_energy_error": errs, "order": order}
         study[f"r={r:g}"] = rows
+    r0 = study["r=0"]
+    r1 = study["r=1"]
+    e8 = {k: v["ours"] for k, v in s["energy_error"].items()}
+    notes.append(
+        "integrators: at dt = 1e-8 s over the main run the largest relative energy errors "
+        f"are verlet {e8['verlet']:.2e}, rk4 {e8['rk4']:.2e}, gear5 {e8['gear5']:.2e}: all "
+        "below the paper's 1e-6, Verlet included, and RK4 no worse than Gear5. On the "
+        "no-tension chain every method converges at order ~2 (verlet "
+        f"{r0['verlet']['order']:.2f}, rk4 {r0['rk4']['order']:.2f}, gear5 "
+        f"{r0['gear5']['order']:.2f}): the force has a kink at every contact opening and "
+        "closing, where the solution is not smooth enough for a higher-order method to keep "
+        "its order. On the harmonic chain (no kink) rk4 and gear5 recover high order ("
+        f"{_fmt_order(r1['rk4']['order'])}, {_fmt_order(r1['gear5']['order'])}) until "
+        f"rounding (~{ROUNDOFF_FLOOR:g}), while symplectic Verlet stays at "
+        f"{r1['verlet']['order']:.2f} with a bounded, non-growing error.")
     s["integrator_study"] = {
         "paper": "Verlet not precise enough; Gear5 more precise than RK4; Gear5 < 1e-6 at "
                  "dt = 1e-8 s",
         "ours": study, "unit": "1", "t_end_s": plan.study_t_end,
-        "order_definition": "slope of log(max relative energy error) against log(dt)"}
+        "order_definition": "slope of log(max relative energy error) against log(dt), over "
+                            f"the points above the rounding floor {ROUNDOFF_FLOOR:g}"}
 
     # robustness of the exponents (section 4.1)
     rows = []

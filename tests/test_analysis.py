@@ -1,0 +1,107 @@
+"""Analysis functions on synthetic data with known answers."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from granchain import analysis as an
+from granchain.analysis.peaks import find_peaks_behind_front, gaps_between_peaks
+
+
+def fake_result(**variables):
+    coords = {k: variables.pop(k) for k in ("t", "t_snap", "bead", "x0") if k in variables}
+    ds = xr.Dataset({k: v for k, v in variables.items()}, coords=coords)
+    return SimpleNamespace(data=ds, chain=SimpleNamespace(radius=5e-3, sound_speed=1000.0))
+
+
+def test_power_law_with_oscillations_recovers_the_exponent_of_its_envelope():
+    t = np.linspace(1e-4, 1.4e-2, 200_000)
+    alpha = 0.1667
+    # the envelope of the maxima is exactly 2 t^-alpha; the curve dips between them
+    a = 2.0 * t**-alpha * (1 - 0.1 * np.sin(2 * np.pi * t / 1e-5) ** 2)
+    res = fake_result(t=("t", t), front_amplitude=("t", a))
+    fit = an.amplitude_decay(res, (1e-3, 1.4e-2))
+    assert -fit.exponent == pytest.approx(alpha, abs=1e-4)
+    assert fit.t_min >= 1e-3 and fit.t_max <= 1.4e-2 and fit.n_points > 1000
+
+
+def test_width_growth_of_a_staircase():
+    t = np.linspace(1e-4, 1.4e-2, 100_000)
+    width = np.floor(150 * t ** (1 / 3))  # integer beads
+    res = fake_result(t=("t", t), front_width=("t", width))
+    fit = an.width_growth(res, (1e-3, 1.4e-2))
+    assert fit.exponent == pytest.approx(1 / 3, abs=0.01)
+    assert fit.stderr < 1e-3
+
+
+def test_front_speeds_of_a_front_moving_at_a_known_speed():
+    t = np.arange(0, 1.4e-2, 1e-6)
+    speed = 998.0  # m/s, so index = speed t / (2R)
+    idx = np.floor(speed * t / 1e-2).astype(int)
+    res = fake_result(t=("t", t), front_index=("t", idx), front_centroid=("t", speed * t / 1e-2))
+    assert an.front_speed_between_maxima(res, 6e-3, 1.4e-2 - 1e-6) == pytest.approx(speed, rel=2e-3)
+    fitted, err = an.front_speed_fit(res, (1e-3, 1.4e-2), series="front_centroid")
+    assert fitted == pytest.approx(speed, rel=1e-10)
+
+
+def test_collapse_finds_the_speed_of_a_self_similar_pulse():
+    V, alpha = 1001.5, 0.17
+    times = np.array([3e-3, 6e-3, 9e-3, 1.2e-2])
+    x0 = (2 * np.arange(1500) + 1) * 5e-3
+    # about 20 beads wide, as the real front (a narrower pulse is clipped by interpolation)
+    v = np.array([t**-alpha * np.exp(-(((x0 - V * t) / t ** (1 / 3)) / 1.0) ** 2)
+                  for t in times])
+    res = fake_result(t_snap=("t_snap", times), bead=("bead", np.arange(1500)),
+                      x0=("bead", x0), v=(("t_snap", "bead"), v),
+                      u=(("t_snap", "bead"), np.zeros_like(v)))
+    col = an.best_collapse(res, times, alpha=alpha, v_guess=1000.0)
+    assert col.v_f == pytest.approx(V, abs=0.05)
+    assert col.v_f_uncertainty < 1.0
+    joint = an.best_collapse(res, times, alpha=None, v_guess=1000.0)
+    assert joint.alpha == pytest.approx(alpha, abs=2e-3)
+    profiles = an.scaling.front_profiles(res, times)
+    assert an.collapse_quality(profiles, V + 5, alpha) > 10 * col.quality
+
+
+def known_profile():
+    v = np.full(200, -0.1)
+    v[150:171] = np.exp(-0.5 * ((np.arange(150, 171) - 160) / 3.0) ** 2) * 10  # front
+    for centre, amp in ((130, 2.0), (110, 1.5), (90, 1.2)):
+        v[centre - 2:centre + 3] = amp * np.array([0.3, 0.8, 1.0, 0.7, 0.2])
+    v[40] = 0.01  # jitter below 1 % of the front
+    return v
+
+
+def test_peaks_are_found_with_position_amplitude_width():
+    v = known_profile()
+    x0 = (2 * np.arange(200) + 1) * 5e-3
+    front, peaks = find_peaks_behind_front(v, x0)
+    assert front.index == 160 and front.amplitude == pytest.approx(10.0)
+    assert [p.index for p in peaks] == [130, 110, 90]
+    assert [p.amplitude for p in peaks] == [2.0, 1.5, 1.2]
+    assert all(p.width == 5 for p in peaks)
+    u = np.cumsum(-v) * 1e-6  # beads moving backwards between the peaks drift apart
+    backward, _ = gaps_between_peaks(v, u, peaks)
+    assert backward == 1.0
+
+
+def test_peak_agreement_tolerances():
+    v = known_profile()
+    x0 = np.arange(200.0)
+    _, peaks = find_peaks_behind_front(v, x0)
+    shifted = np.roll(v, 1)  # every peak one bead on: still agreed
+    _, moved = find_peaks_behind_front(shifted, x0)
+    assert len(an.matching_peaks(peaks, moved)) == 3
+    weaker = v.copy()
+    weaker[88:93] *= 0.97  # 3 % weaker: not agreed
+    _, other = find_peaks_behind_front(weaker, x0)
+    assert [p.index for p in an.matching_peaks(peaks, other)] == [130, 110]
+
+
+def test_width_of_a_profile_at_a_threshold():
+    v = np.zeros(100)
+    v[40:61] = np.exp(-0.5 * ((np.arange(40, 61) - 50) / 4.0) ** 2)
+    expected = np.sum(v > 0.01)
+    assert an.front_width_of_profile(v, 0.01) == expected

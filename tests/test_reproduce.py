@@ -1,0 +1,40 @@
+"""``granchain reproduce --quick`` end to end."""
+
+import json
+import subprocess
+import sys
+
+from granchain import figures
+
+KEYS = ("sound_speed", "front_speed", "alpha", "beta", "v_f", "energy_error",
+        "secondary_peaks", "integrator_study", "robustness")
+
+
+def test_reproduce_quick_writes_every_figure_the_summary_and_the_report(tmp_path):
+    out = tmp_path / "paper"
+    p = subprocess.run([sys.executable, "-m", "granchain.cli", "reproduce", "--out", str(out),
+                        "--quick"], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    summary = json.loads((out / "summary.json").read_text())
+    for key in KEYS:
+        assert key in summary, key
+    for key in ("alpha", "beta", "v_f"):
+        assert {"paper", "ours", "unit", "stderr"} <= set(summary[key])
+    for entry in summary["front_speed"].values():
+        assert {"paper", "ours", "unit"} <= set(entry)
+    html = (out / "report.html").read_text()
+    for n in range(1, 8):
+        assert (out / "figures" / f"fig{n}.png").stat().st_size > 5000
+        assert (out / "figures" / f"fig{n}.pdf").stat().st_size > 1000
+    for module in figures.FIGURES:
+        assert f"figures/{module.NAME}.png" in html
+        assert (out / "figures" / f"{module.NAME}.png").exists()
+    assert "http" not in html.replace("https://", "").split("<body>")[0]  # no remote assets
+    assert (out / "data" / "main.nc").exists()
+    # physics sanity at quick size: exponents near the paper's
+    assert abs(summary["alpha"]["ours"] - 1 / 6) < 0.02
+    assert abs(summary["beta"]["ours"] - 1 / 3) < 0.03
+    # a second run reuses every finished simulation
+    p2 = subprocess.run([sys.executable, "-m", "granchain.cli", "reproduce", "--out", str(out),
+                         "--quick"], capture_output=True, text=True, timeout=600)
+    assert p2.returncode == 0 and "reused" in p2.stderr
