@@ -70,37 +70,84 @@ def run(
     set_: Annotated[list[str] | None, typer.Option(
         "--set", help="Override a parameter, e.g. --set chain.stiffness=1e8 "
         "--set run.t_end=2e-3 (SI units; repeatable).")] = None,
-    out: Annotated[Path, typer.Option("--out", "-o", help="Result file (NetCDF4/HDF5).")]
-    = Path("run.nc"),
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", help="Result file (NetCDF4/HDF5) [default: run.nc, or the one the "
+        "checkpoint names].")] = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing result file.")]
     = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    resume: Annotated[Path | None, typer.Option(
+        "--resume", help="Continue the run saved in this checkpoint.")] = None,
+    checkpoint: Annotated[Path | None, typer.Option(
+        "--checkpoint", help="Checkpoint file [default: OUT.checkpoint].")] = None,
+    checkpoint_every: Annotated[float, typer.Option(
+        "--checkpoint-every", help="Wall-clock seconds between checkpoints [s].", min=0.0)]
+    = 60.0,
 ):
-    from .integrate import run_simulation
+    import signal
+
+    from .integrate import Simulation, check_resources
+    from .result import remove_stale_temporaries
 
     try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            cfg: Config = load_config(config, set_ or [])
-        for message in dict.fromkeys(str(w.message) for w in caught):
-            typer.echo(f"granchain: warning: {message}", err=True)
+        if resume is not None:
+            if config is not None or set_:
+                _fail("--resume takes its configuration from the checkpoint; "
+                      "give no CONFIG or --set with it")
+            sim = Simulation.from_checkpoint(resume)
+            out = out or (Path(sim.out) if sim.out else None)
+            if out is None:
+                _fail("the checkpoint names no result file; pass --out")
+            checkpoint = checkpoint or resume
+            force = True  # the file, if any, is this run's own
+        else:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                cfg: Config = load_config(config, set_ or [])
+            for message in dict.fromkeys(str(w.message) for w in caught):
+                typer.echo(f"granchain: warning: {message}", err=True)
+            out = out or Path("run.nc")
+            if out.exists() and not force:
+                _fail(f"output file '{out}' exists; pass --force to overwrite it")
+            if not out.parent.exists():
+                _fail(f"output directory '{out.parent}' does not exist")
+            check_resources(cfg.chain, cfg.run, out.parent)
+            sim = Simulation(cfg.chain, cfg.run)
     except ConfigError as err:
         _fail(str(err))
-    if out.exists() and not force:
-        _fail(f"output file '{out}' exists; pass --force to overwrite it")
-    if not out.parent.exists():
-        _fail(f"output directory '{out.parent}' does not exist")
+    checkpoint = checkpoint or out.with_name(out.name + ".checkpoint")
+    sim.out = str(out)
+    for path in (out, checkpoint):
+        remove_stale_temporaries(path)
 
-    chain, settings = cfg.chain, cfg.run
+    chain, settings = sim.chain, sim.run
     typer.echo(f"granchain {__version__}: N={chain.n}, k={chain.stiffness:g} N/m, "
                f"delta0={chain.delta0:g} m, r={chain.traction_ratio:g}, "
                f"{settings.integrator} dt={settings.dt:g} s to t_end={settings.t_end:g} s "
-               f"(c_s = {chain.sound_speed:.2f} m/s)", err=True)
-    result = run_simulation(chain, settings, progress=not quiet)
+               f"(c_s = {chain.sound_speed:.2f} m/s)"
+               + (f", resumed at t = {sim.step_no * settings.dt:.6g} s" if resume else ""),
+               err=True)
+
+    def _terminate(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        state = sim.advance(progress=not quiet, checkpoint=checkpoint,
+                            checkpoint_every=checkpoint_every)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    if state == "interrupted":
+        typer.echo(f"granchain: {sim.message}; checkpoint written to {checkpoint}\n"
+                   f"resume with: granchain run --resume {checkpoint}", err=True)
+        raise typer.Exit(130)
+    result = sim.result()
     try:
         result.save(out)
     except OSError as err:
-        _fail(f"cannot write '{out}': {err.strerror or err}")
+        _fail(f"cannot write '{out}': {err.strerror or err}; the checkpoint {checkpoint} "
+              "is kept" if checkpoint.exists() else f"cannot write '{out}': {err}")
+    checkpoint.unlink(missing_ok=True)
     s = result.summary()
     lines = [
         f"status              {s['status']}" + ("" if s["status"] == "completed"
@@ -116,8 +163,6 @@ def run(
     typer.echo("\n".join(lines))
     if s["status"] == "failed":
         raise typer.Exit(1)
-    if s["status"] == "interrupted":
-        raise typer.Exit(130)
 
 
 @app.command(help="Rerun the whole paper (Hascoet, Herrmann & Loreto): every simulation, "

@@ -171,6 +171,50 @@ CHECKPOINT_FORMAT = "granchain-checkpoint"
 CHECKPOINT_VERSION = 1
 
 
+def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
+    """Bytes of memory a run needs (state, samples, snapshots, contact map) and an upper
+    bound on the disk its result file takes (uncompressed)."""
+    n = chain.n
+    samples = (run.n_steps // int(round(run.sample_every / run.dt)) + 1) * N_FIELDS * 8
+    snapshots = len(run.snapshot_times) * n * 16
+    contacts = 0
+    if run.record_contacts:
+        contacts = (run.n_steps // int(round(run.contacts_every / run.dt)) + 1) * min(
+            run.contacts_first, n - 1)
+    state = (steppers.STATE_ROWS[INTEGRATORS[run.integrator].kernel]
+             + steppers.WORK_ROWS[INTEGRATORS[run.integrator].kernel] + 2) * n * 8
+    return {"memory": samples + snapshots + contacts + state + 200_000_000,
+            "disk": samples + snapshots + contacts + n * 16 + 100_000}
+
+
+def available_memory() -> int | None:
+    try:
+        for line in open("/proc/meminfo"):
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def check_resources(chain: Chain, run: Run, out_dir: Path | None = None) -> dict[str, int]:
+    """Refuse (ConfigError) a run whose estimated memory or disk exceeds what is free."""
+    need = estimate_resources(chain, run)
+    free = available_memory()
+    if free is not None and need["memory"] > free:
+        raise ConfigError(f"the run needs about {need['memory'] / 2**30:.2f} GiB of memory "
+                          f"(samples, snapshots, state) but {free / 2**30:.2f} GiB is "
+                          "available; raise run.sample_every or take fewer snapshots")
+    if out_dir is not None:
+        import shutil
+
+        disk = shutil.disk_usage(out_dir).free
+        if need["disk"] > disk:
+            raise ConfigError(f"the result file needs up to {need['disk'] / 2**20:.1f} MiB "
+                              f"but '{out_dir}' has {disk / 2**20:.1f} MiB free")
+    return need
+
+
 class Simulation:
     """One run in progress: the integrator's state and everything recorded so far.
 
@@ -180,6 +224,7 @@ class Simulation:
     """
 
     def __init__(self, chain: Chain, run: Run, *, initial=None):
+        check_resources(chain, run)
         self.chain, self.run = chain, run
         self.spec = INTEGRATORS[run.integrator]
         n, dt = chain.n, run.dt
@@ -195,6 +240,9 @@ class Simulation:
             if u0.shape != (n,) or v0.shape != (n,):
                 raise ConfigError(f"invalid initial state: arrays of shape ({n},) expected, "
                                   f"got {u0.shape} and {v0.shape}")
+            if not (np.isfinite(u0).all() and np.isfinite(v0).all()):
+                raise ConfigError("invalid initial state: displacements [m] and velocities "
+                                  "[m/s] must be finite")
             if self.lo == 1:
                 v0[0] = 0.0
         self.y = np.ascontiguousarray(self.spec.initial_state(chain, u0, v0, self.inv_mass,

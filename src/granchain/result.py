@@ -166,6 +166,18 @@ class Result:
                 f"{self.data.sizes['t_snap']} snapshots>")
 
 
+def remove_stale_temporaries(path: str | os.PathLike) -> int:
+    """Delete temporary files an interrupted atomic write of ``path`` left behind (a
+    process killed with SIGKILL cannot clean up); returns how many were removed."""
+    path = Path(path)
+    removed = 0
+    if path.parent.is_dir():
+        for tmp in path.parent.glob(f".{path.name}.*.tmp"):
+            tmp.unlink(missing_ok=True)
+            removed += 1
+    return removed
+
+
 def atomic_write_dataset(data: xr.Dataset, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
