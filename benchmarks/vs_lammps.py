@@ -111,8 +111,8 @@ def run_granchain(integrator: str, steps: int, window: bool = False, sampled: bo
 
 
 def process_time_granchain(integrator: str, steps: int) -> float:
-    code = ("import granchain as gc; gc.simulate(gc.Chain(), t_end=%r, integrator=%r, "
-            "snapshots=[], window=False)" % (steps * DT, integrator))
+    code = (f"import granchain as gc; gc.simulate(gc.Chain(), t_end={steps * DT!r}, "
+            f"integrator={integrator!r}, snapshots=[], window=False)")
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-c", code], check=True)
     return time.perf_counter() - t0
