@@ -55,7 +55,7 @@ def test_one_step_matches_numpy_twin(rng, name, r, lo, hi):
     y = random_state(rng, steppers.STATE_ROWS[kernel])
     inv_mass = np.full(N, 1.0 / MASS)
     work = np.zeros((steppers.WORK_ROWS[kernel], N))
-    work[:, :lo] = y[0, :lo]
+    work[-1, :lo] = y[0, :lo]  # rk4: stage positions (other rows are overwritten)
     expected = TWINS[name](DT, law, y, inv_mass, lo, hi)
     STEPS[name](kernel(DT), law.kernel_law(), y, work, inv_mass, lo, hi)
     assert_close(y, expected)

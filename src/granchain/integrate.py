@@ -248,7 +248,7 @@ class Simulation:
         self.y = np.ascontiguousarray(self.spec.initial_state(chain, u0, v0, self.inv_mass,
                                                               self.lo, dt))
         self.work = np.zeros((steppers.WORK_ROWS[self.spec.kernel], n))
-        self.work[:, :self.lo] = self.y[0, :self.lo]  # stage positions of a held bead
+        self.work[-1, :self.lo] = self.y[0, :self.lo]  # stage positions of a held bead
         self.stride = int(round(run.sample_every / dt))
         self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
         self.obs = np.array([0.0, run.front_threshold, run.leading_threshold,

@@ -5,16 +5,14 @@ from numba import njit
 from .laws import contact_force
 
 
-@njit(cache=True)
-def accelerations(law, u, inv_mass, acc, lo, hi):
-    """acc[i] = (F(u[i-1]-u[i]) - F(u[i]-u[i+1])) / m_i for lo <= i < hi [m/s^2].
-
-    Bead 0 has no left neighbour and bead N-1 no right one (free end). Entries outside
-    [lo, hi) are not touched, so a held bead (lo = 1) keeps acc = 0.
-    """
+@njit(cache=True, inline="always")
+def _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, kick):
     n = u.size
     if lo <= 0 and n > 1:
-        acc[0] = -contact_force(law, u[0] - u[1]) * inv_mass[0]
+        a0 = -contact_force(law, u[0] - u[1]) * inv_mass[0]
+        acc[0] = a0
+        if kick:
+            v[0] += kick_dt * a0
     start = max(lo, 1)
     end = min(hi, n - 1)
     if end > start:
@@ -23,12 +21,36 @@ def accelerations(law, u, inv_mass, acc, lo, hi):
         mid = u[start:end]
         right = u[start + 1:end + 1]
         out = acc[start:end]
+        vel = v[start:end]
         im = inv_mass[start:end]
         # each contact force once: the right force of bead i is the left force of i+1
         f_left = contact_force(law, u[start - 1] - u[start])
         for j in range(out.size):
             f_right = contact_force(law, mid[j] - right[j])
-            out[j] = (f_left - f_right) * im[j]
+            aj = (f_left - f_right) * im[j]
+            out[j] = aj
+            if kick:
+                vel[j] += kick_dt * aj
             f_left = f_right
     if hi >= n and n - 1 >= start:
-        acc[n - 1] = contact_force(law, u[n - 2] - u[n - 1]) * inv_mass[n - 1]
+        last = contact_force(law, u[n - 2] - u[n - 1]) * inv_mass[n - 1]
+        acc[n - 1] = last
+        if kick:
+            v[n - 1] += kick_dt * last
+
+
+@njit(cache=True)
+def accelerations(law, u, inv_mass, acc, lo, hi):
+    """acc[i] = (F(u[i-1]-u[i]) - F(u[i]-u[i+1])) / m_i for lo <= i < hi [m/s^2].
+
+    Bead 0 has no left neighbour and bead N-1 no right one (free end). Entries outside
+    [lo, hi) are not touched, so a held bead (lo = 1) keeps acc = 0.
+    """
+    _assemble(law, u, inv_mass, acc, acc, 0.0, lo, hi, False)
+
+
+@njit(cache=True)
+def accelerations_and_kick(law, u, inv_mass, acc, v, kick_dt, lo, hi):
+    """:func:`accelerations`, then v[i] += kick_dt * acc[i] on the same beads, in one pass
+    (Verlet's closing half-kick)."""
+    _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, True)

@@ -12,7 +12,7 @@ from typing import NamedTuple
 from numba import njit
 from numba.extending import overload
 
-from .forces import accelerations
+from .forces import accelerations, accelerations_and_kick
 from .fpenv import enter_flush_to_zero, leave_flush_to_zero
 from .observe import N_FIELDS, observe
 
@@ -28,7 +28,7 @@ class Verlet(NamedTuple):
 class RK4(NamedTuple):
     """Classical 4th-order Runge-Kutta on (u, v). y rows: u, v.
 
-    work rows: stage acceleration, stage u, stage v, sum of u-slopes, sum of v-slopes.
+    work rows: the four stage accelerations k1..k4, the stage positions.
     """
 
     dt: float
@@ -56,54 +56,48 @@ def verlet_step(integrator, law, y, work, inv_mass, lo, hi):
         vi = v[i] + half * a[i]
         v[i] = vi
         u[i] += dt * vi
-    accelerations(law, y[0], inv_mass, y[2], lo, hi)
-    for i in range(u.size):
-        v[i] += half * a[i]
+    accelerations_and_kick(law, y[0], inv_mass, y[2], y[1], half, lo, hi)
 
 
 @njit(cache=True)
 def rk4_step(integrator, law, y, work, inv_mass, lo, hi):
-    dt = integrator.dt
-    half = 0.5 * dt
-    sixth = dt / 6.0
+    # Classical RK4 on (u, v) for u'' = a(u), written with position stages only (the
+    # same method, algebraically): k1 = a(u), k2 = a(u + h/2 v),
+    # k3 = a(u + h/2 v + h^2/4 k1), k4 = a(u + h v + h^2/2 k2);
+    # u += h v + h^2/6 (k1 + k2 + k3), v += h/6 (k1 + 2 k2 + 2 k3 + k4).
+    # Fewer arrays per pass than the textbook form: the step is memory bound.
+    h = integrator.dt
+    half = 0.5 * h
+    h2_4 = 0.25 * h * h
+    h2_2 = 0.5 * h * h
+    h2_6 = h * h / 6.0
+    sixth = h / 6.0
     u = y[0][lo:hi]
     v = y[1][lo:hi]
-    a = work[0][lo:hi]
-    us = work[1][lo:hi]
-    vs = work[2][lo:hi]
-    su = work[3][lo:hi]
-    sv = work[4][lo:hi]
+    k1 = work[0][lo:hi]
+    k2 = work[1][lo:hi]
+    k3 = work[2][lo:hi]
+    k4 = work[3][lo:hi]
+    us = work[4][lo:hi]
     # beads just outside [lo, hi) are frozen: their stage positions are their positions
     if lo >= 1:
-        work[1][lo - 1] = y[0][lo - 1]
+        work[4][lo - 1] = y[0][lo - 1]
     if hi < y.shape[1]:
-        work[1][hi] = y[0][hi]
-    # stage 1: slopes (v, a(u))
+        work[4][hi] = y[0][hi]
     accelerations(law, y[0], inv_mass, work[0], lo, hi)
     for i in range(u.size):
-        su[i] = v[i]
-        sv[i] = a[i]
         us[i] = u[i] + half * v[i]
-        vs[i] = v[i] + half * a[i]
-    # stage 2
-    accelerations(law, work[1], inv_mass, work[0], lo, hi)
+    accelerations(law, work[4], inv_mass, work[1], lo, hi)
     for i in range(u.size):
-        su[i] += 2.0 * vs[i]
-        sv[i] += 2.0 * a[i]
-        us[i] = u[i] + half * vs[i]
-        vs[i] = v[i] + half * a[i]
-    # stage 3
-    accelerations(law, work[1], inv_mass, work[0], lo, hi)
+        us[i] = u[i] + half * v[i] + h2_4 * k1[i]
+    accelerations(law, work[4], inv_mass, work[2], lo, hi)
     for i in range(u.size):
-        su[i] += 2.0 * vs[i]
-        sv[i] += 2.0 * a[i]
-        us[i] = u[i] + dt * vs[i]
-        vs[i] = v[i] + dt * a[i]
-    # stage 4
-    accelerations(law, work[1], inv_mass, work[0], lo, hi)
+        us[i] = u[i] + h * v[i] + h2_2 * k2[i]
+    accelerations(law, work[4], inv_mass, work[3], lo, hi)
     for i in range(u.size):
-        u[i] += sixth * (su[i] + vs[i])
-        v[i] += sixth * (sv[i] + a[i])
+        vi = v[i]
+        u[i] += h * vi + h2_6 * (k1[i] + k2[i] + k3[i])
+        v[i] = vi + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
 
 
 @njit(cache=True)
