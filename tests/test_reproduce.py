@@ -34,6 +34,9 @@ def test_reproduce_quick_writes_every_figure_the_summary_and_the_report(tmp_path
     # physics sanity at quick size: exponents near the paper's
     assert abs(summary["alpha"]["ours"] - 1 / 6) < 0.02
     assert abs(summary["beta"]["ours"] - 1 / 3) < 0.03
+    # the width exponent does not hinge on the front threshold (1e-1 ... 1e-4)
+    betas = [v["beta"] for v in summary["beta"]["by_threshold"].values()]
+    assert len(betas) == 4 and max(betas) - min(betas) < 0.03
     # a second run reuses every finished simulation
     p2 = subprocess.run([sys.executable, "-m", "granchain.cli", "reproduce", "--out", str(out),
                          "--quick"], capture_output=True, text=True, timeout=600)
