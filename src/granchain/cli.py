@@ -183,6 +183,80 @@ def reproduce(
     run_reproduction(out, quick=quick, workers=workers, log=lambda m: typer.echo(m, err=True))
 
 
+@app.command(help="Run a parameter sweep on Dask into one Zarr store (see granchain.sweep "
+             "for the [sweep] section: grid, points, keep, retries). Each finished point is "
+             "written at once; --resume runs only the missing points.")
+def sweep(
+    sweep_file: Annotated[Path, typer.Argument(help="TOML file: [chain], [run], [sweep].")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Zarr store to write.")]
+    = Path("sweep.zarr"),
+    scheduler: Annotated[str | None, typer.Option(
+        "--scheduler", help="Address of a dask.distributed scheduler, e.g. tcp://host:8786 "
+        "[default: a LocalCluster on this machine].")] = None,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", help="Worker processes of the LocalCluster [default: one per core].",
+        min=1)] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Run only the points missing "
+                                         "from an existing store.")] = False,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing store.")]
+    = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+):
+    from .sweep import load_sweep, run_sweep
+
+    try:
+        spec = load_sweep(sweep_file)
+        counts = run_sweep(spec, out, scheduler=scheduler, workers=workers, resume=resume,
+                           force=force, progress=not quiet,
+                           log=lambda m: typer.echo(m, err=True))
+    except ConfigError as err:
+        _fail(str(err))
+    except KeyboardInterrupt:
+        typer.echo(f"granchain: sweep interrupted; finished points are in {out}; "
+                   f"continue with: granchain sweep {sweep_file} --out {out} --resume", err=True)
+        raise typer.Exit(130) from None
+    typer.echo(f"{counts['done']} points in {out}, {counts['failed']} not completed")
+
+
+@app.command("sweep-summary", help="Print a table of the per-point scalars of a sweep store.")
+def sweep_summary(
+    store: Annotated[Path, typer.Argument(help="Zarr store written by granchain sweep.")],
+    csv: Annotated[Path | None, typer.Option("--csv", help="Also write the table as CSV.")]
+    = None,
+):
+    from .sweep import open_sweep, summary_table
+
+    try:
+        table = summary_table(open_sweep(store))
+    except ConfigError as err:
+        _fail(str(err))
+    typer.echo(table.to_string(float_format=lambda v: f"{v:.6g}"))
+    if csv is not None:
+        table.to_csv(csv)
+        typer.echo(f"written {csv}", err=True)
+
+
+@app.command("sweep-plot", help="Plot one scalar of a sweep against one swept parameter "
+             "(a line) or two (a heat map).")
+def sweep_plot(
+    store: Annotated[Path, typer.Argument(help="Zarr store written by granchain sweep.")],
+    y: Annotated[str, typer.Option("--y", help="Scalar to plot, e.g. alpha, beta, v_f.")],
+    x: Annotated[str, typer.Option("--x", help="Swept parameter, e.g. chain.stiffness.")],
+    x2: Annotated[str | None, typer.Option("--x2", help="Second swept parameter (heat map)."
+                                           )] = None,
+    out: Annotated[Path, typer.Option("--out", "-o", help="Figure file (png, pdf).")]
+    = Path("sweep.png"),
+):
+    from .sweep import open_sweep, plot_sweep
+
+    try:
+        fig = plot_sweep(open_sweep(store), y, x, x2)
+    except ConfigError as err:
+        _fail(str(err))
+    fig.savefig(out, dpi=130)
+    typer.echo(f"written {out}")
+
+
 def main() -> None:
     try:
         app()

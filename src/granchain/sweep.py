@@ -1,0 +1,370 @@
+"""Parameter sweeps: many runs as Dask tasks, their results in one Zarr store.
+
+A sweep file is a run configuration (``[chain]`` and ``[run]``, as for ``granchain run``)
+plus a ``[sweep]`` section::
+
+    [sweep]
+    grid = {"chain.stiffness" = [1e6, 1e7, 1e8], "chain.delta0" = [3e-4, 5e-4, 7e-4]}
+    points = [{"run.integrator" = "verlet"}, {"run.integrator" = "gear5"}]   # optional
+    keep = ["series"]            # optional: also "snapshots"
+    retries = 2                  # a task whose worker dies is rerun this many times
+
+The points are the Cartesian product of the grid, each combined with every explicit point
+(the grid alone, or the points alone, when only one is given). Every point is one task;
+each result is written to the store's ``point`` dimension as soon as it arrives (a region
+write), so an interrupted sweep keeps every finished point and ``--resume`` runs only the
+missing ones. The swept parameters are coordinates along ``point`` (``chain.stiffness``
+-> ``chain_stiffness``); the store's attributes hold the sweep file and granchain's
+version. Scalars per point (SI units): see :data:`SCALARS`.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import json
+import math
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._version import __version__
+from .config import SECTIONS, apply_overrides, config_from_dict
+from .errors import ConfigError
+
+#: name -> (long_name, units) of the scalars kept for every point
+SCALARS = {
+    "alpha": ("A ~ t^-alpha: exponent of the front amplitude's envelope", "1"),
+    "alpha_stderr": ("standard error of alpha", "1"),
+    "beta": ("L ~ t^beta: exponent of the front width", "1"),
+    "beta_stderr": ("standard error of beta", "1"),
+    "v_f": ("collapse speed v_f (alpha fixed at the fitted value, beta' = 1/3)", "m s-1"),
+    "front_speed": ("speed of the front maximum, line fit over the fit window", "m s-1"),
+    "sound_speed": ("c_s = 2R sqrt(k/m)", "m s-1"),
+    "max_energy_error": ("largest relative energy error", "1"),
+    "wall_time": ("wall time of the run", "s"),
+    "steps": ("time steps taken", "1"),
+}
+STATUS_WIDTH, MESSAGE_WIDTH = 24, 400
+PENDING = ""
+KEEP_OPTIONS = ("series", "snapshots")
+
+
+@dataclass
+class SweepSpec:
+    base: dict
+    points: list[dict]
+    keep: tuple = ()
+    retries: int = 2
+    source: str = ""
+    swept: list[str] = field(default_factory=list)
+
+
+def _check_key(key: str) -> None:
+    section, dot, name = key.partition(".")
+    if not dot or section not in SECTIONS or name not in SECTIONS[section].model_fields:
+        raise ConfigError(f"invalid sweep parameter '{key}': expected section.key with "
+                          f"section in {', '.join(SECTIONS)} and a known key")
+
+
+def parse_sweep(text: str, name: str = "<sweep>") -> SweepSpec:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"malformed TOML in '{name}': {err}") from None
+    sweep = data.pop("sweep", None)
+    if not isinstance(sweep, dict):
+        raise ConfigError(f"'{name}' has no [sweep] section (grid and/or points)")
+    unknown = set(sweep) - {"grid", "points", "keep", "retries"}
+    if unknown:
+        raise ConfigError(f"unknown key(s) in [sweep]: {', '.join(sorted(unknown))} "
+                          "(known: grid, points, keep, retries)")
+    config_from_dict(copy.deepcopy(data))  # the base configuration itself must be valid
+    grid = sweep.get("grid", {})
+    points = sweep.get("points", [])
+    if not isinstance(grid, dict) or not isinstance(points, list):
+        raise ConfigError("[sweep] grid must be a table of lists and points a list of tables")
+    for key, values in grid.items():
+        _check_key(key)
+        if not isinstance(values, list) or not values:
+            raise ConfigError(f"invalid [sweep] grid '{key}': expected a non-empty list")
+    for p in points:
+        if not isinstance(p, dict):
+            raise ConfigError("invalid [sweep] points: each point is a table of key = value")
+        for key in p:
+            _check_key(key)
+    if not grid and not points:
+        raise ConfigError("[sweep] needs a grid or a list of points")
+    keep = tuple(sweep.get("keep", ()))
+    for k in keep:
+        if k not in KEEP_OPTIONS:
+            raise ConfigError(f"invalid [sweep] keep entry '{k}': allowed {KEEP_OPTIONS}")
+    retries = sweep.get("retries", 2)
+    if not isinstance(retries, int) or retries < 0:
+        raise ConfigError(f"invalid [sweep] retries = {retries!r}: an integer >= 0")
+    swept_keys = set(grid) | {k for p in points for k in p}
+    if "series" in keep and swept_keys & {"run.t_end", "run.dt", "run.sample_every"}:
+        raise ConfigError("[sweep] keep = ['series'] needs one time axis for all points: "
+                          "do not sweep run.t_end, run.dt or run.sample_every with it")
+    if "snapshots" in keep and swept_keys & {"chain.n", "run.snapshots", "run.t_end"}:
+        raise ConfigError("[sweep] keep = ['snapshots'] needs the same beads and times for "
+                          "all points: do not sweep chain.n, run.snapshots or run.t_end")
+    combos = [dict(zip(grid, values, strict=True))
+              for values in itertools.product(*grid.values())] if grid else [{}]
+    expanded = [{**g, **p} for g in combos for p in (points or [{}])]
+    swept = list(dict.fromkeys(k for p in expanded for k in p))
+    return SweepSpec(data, expanded, keep, retries, text, swept)
+
+
+def load_sweep(path: str | Path) -> SweepSpec:
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise ConfigError(f"cannot read sweep file '{path}': {err.strerror}") from None
+    return parse_sweep(text, str(path))
+
+
+def _point_config(base: dict, overrides: dict) -> dict:
+    return apply_overrides(base, [f"{k}={json.dumps(v)}" for k, v in overrides.items()])
+
+
+def run_point(base: dict, overrides: dict, keep: tuple = ()) -> dict:
+    """Run one point of a sweep; never raises for a bad point (its status says why)."""
+    from . import analysis
+    from .integrate import run_simulation
+
+    out: dict[str, Any] = {k: math.nan for k in SCALARS}
+    t0 = time.perf_counter()
+    try:
+        data = _point_config(base, overrides)
+        cfg = config_from_dict(data)
+    except ConfigError as err:
+        return {**out, "status": "invalid", "message": str(err)}
+    run = cfg.run
+    collapse_times = [run.t_end * f for f in (3 / 14, 6 / 14, 9 / 14, 12 / 14)]
+    if run.snapshots is None:  # the collapse needs four snapshots of the front
+        run = run.model_copy(update={"snapshots": sorted(set(run.snapshot_times
+                                                            + collapse_times))})
+    try:
+        res = run_simulation(cfg.chain, run)
+    except ConfigError as err:
+        return {**out, "status": "invalid", "message": str(err)}
+    out["status"], out["message"] = res.status, res.message
+    out["sound_speed"] = cfg.chain.sound_speed
+    out["max_energy_error"] = float(res.data.energy_error.max())
+    out["steps"] = float(res.diagnostics["steps"])
+    if res.status == "completed":
+        try:
+            a, w = analysis.amplitude_decay(res), analysis.width_growth(res)
+            out.update(alpha=-a.exponent, alpha_stderr=a.stderr, beta=w.exponent,
+                       beta_stderr=w.stderr)
+            out["front_speed"] = analysis.front_speed_fit(res)[0]
+            if run.snapshots is not None and all(
+                    np.min(np.abs(res.data.t_snap.values - t)) < run.dt for t in collapse_times):
+                out["v_f"] = analysis.best_collapse(res, collapse_times,
+                                                    alpha=out["alpha"]).v_f
+        except (ValueError, FloatingPointError) as err:
+            out["message"] = f"completed; analysis incomplete: {err}"
+    if "series" in keep:
+        out["series"] = {"t": res.data.t.values, "front_amplitude":
+                         res.data.front_amplitude.values,
+                         "front_width": res.data.front_width.values.astype(float)}
+    if "snapshots" in keep:
+        out["snapshots"] = {"t_snap": res.data.t_snap.values, "u": res.data.u.values,
+                            "v": res.data.v.values}
+    out["wall_time"] = time.perf_counter() - t0
+    return out
+
+
+def _coordinate_name(key: str) -> str:
+    return key.replace(".", "_")
+
+
+def _template(spec: SweepSpec, first: dict | None):
+    import xarray as xr
+
+    n = len(spec.points)
+    data = {name: ("point", np.full(n, np.nan), {"long_name": ln, "units": u})
+            for name, (ln, u) in SCALARS.items()}
+    data["status"] = ("point", np.full(n, PENDING, dtype=f"U{STATUS_WIDTH}"),
+                      {"long_name": "completed, failed, invalid, or empty while pending"})
+    data["message"] = ("point", np.full(n, "", dtype=f"U{MESSAGE_WIDTH}"), {})
+    coords: dict[str, Any] = {"point": ("point", np.arange(n))}
+    for key in spec.swept:
+        values = [p.get(key, np.nan) for p in spec.points]
+        arr = np.array(values, dtype=object)
+        arr = arr.astype(float) if all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                       for v in values) else arr.astype(str)
+        coords[_coordinate_name(key)] = ("point", arr, {"long_name": key})
+    if first is not None and "series" in first:
+        t = first["series"]["t"]
+        coords["t"] = ("t", t, {"units": "s"})
+        for name in ("front_amplitude", "front_width"):
+            data[name] = (("point", "t"), np.full((n, t.size), np.nan), {})
+    if first is not None and "snapshots" in first:
+        ts, u = first["snapshots"]["t_snap"], first["snapshots"]["u"]
+        coords["t_snap"] = ("t_snap", ts, {"units": "s"})
+        for name, units in (("u", "m"), ("v", "m s-1")):
+            data[name] = (("point", "t_snap", "bead"), np.full((n,) + u.shape, np.nan),
+                          {"units": units})
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs.update({"title": "granchain parameter sweep", "granchain_version": __version__,
+                     "sweep_file": spec.source, "points_json": json.dumps(spec.points),
+                     "Conventions": "SI units throughout"})
+    return ds
+
+
+def _write_point(store: Path, index: int, result: dict, template_vars) -> None:
+    import xarray as xr
+
+    data = {name: ("point", [result[name]]) for name in SCALARS}
+    data["status"] = ("point", np.array([result["status"]], dtype=f"U{STATUS_WIDTH}"))
+    data["message"] = ("point", np.array([str(result["message"])[:MESSAGE_WIDTH]],
+                                         dtype=f"U{MESSAGE_WIDTH}"))
+    if "front_amplitude" in template_vars and "series" in result:
+        for name in ("front_amplitude", "front_width"):
+            data[name] = (("point", "t"), result["series"][name][None, :])
+    if "u" in template_vars and "snapshots" in result:
+        for name in ("u", "v"):
+            data[name] = (("point", "t_snap", "bead"), result["snapshots"][name][None])
+    xr.Dataset(data).to_zarr(store, region={"point": slice(index, index + 1)})
+
+
+def open_sweep(path: str | Path):
+    """The sweep store as an xarray Dataset (loaded)."""
+    import xarray as xr
+
+    path = Path(path)
+    if not path.exists():
+        raise ConfigError(f"sweep store '{path}' does not exist")
+    try:
+        return xr.open_zarr(path).load()
+    except Exception as err:
+        raise ConfigError(f"'{path}' is not a readable sweep store: {err}") from None
+
+
+def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
+              workers: int | None = None, resume: bool = False, force: bool = False,
+              progress: bool = True, log=print) -> dict:
+    """Run every pending point of ``spec`` on Dask and write it to the store ``out``.
+
+    ``scheduler``: address of an existing dask.distributed scheduler; default a
+    LocalCluster with ``workers`` processes (one per core), closed at the end.
+    """
+    import shutil
+
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    out = Path(out)
+    n = len(spec.points)
+    if out.exists() and not resume:
+        if not force:
+            raise ConfigError(f"sweep store '{out}' exists; pass --resume to finish it or "
+                              "--force to start again")
+        shutil.rmtree(out)
+    if resume and out.exists():
+        ds = open_sweep(out)
+        if ds.attrs.get("points_json") != json.dumps(spec.points):
+            raise ConfigError(f"'{out}' holds a different sweep; resume needs the same "
+                              "sweep file")
+        todo = [i for i in range(n) if str(ds.status.values[i]) == PENDING]
+        template_vars = set(ds.data_vars)
+    else:
+        todo = list(range(n))
+        template_vars = None
+    log(f"sweep: {n} points, {len(todo)} to run, into {out}")
+    counts = {"done": n - len(todo), "failed": 0}
+    if not todo:
+        return counts
+
+    if scheduler:
+        client, cluster = Client(scheduler), None
+    else:
+        import os
+
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
+                               threads_per_worker=1, processes=True,
+                               dashboard_address=":0")
+        client = Client(cluster)
+    log(f"dask: {client.dashboard_link or 'no dashboard'} "
+        f"({len(client.scheduler_info()['workers'])} workers)")
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n, initial=n - len(todo), unit="point", dynamic_ncols=True)
+    try:
+        futures = {client.submit(run_point, spec.base, spec.points[i], spec.keep,
+                                 key=f"granchain-point-{i}-{out.name}", retries=spec.retries,
+                                 pure=False): i for i in todo}
+        for fut in as_completed(futures):
+            i = futures[fut]
+            try:
+                result = fut.result()
+            except Exception as err:  # the task itself was lost (e.g. killed repeatedly)
+                result = {**{k: math.nan for k in SCALARS}, "status": "failed",
+                          "message": f"task failed: {type(err).__name__}: {err}"}
+            if template_vars is None:
+                _template(spec, result).to_zarr(out, mode="w", zarr_format=2)
+                template_vars = set(_template(spec, result).data_vars)
+            _write_point(out, i, result, template_vars)
+            counts["done"] += 1
+            if result["status"] != "completed":
+                counts["failed"] += 1
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix_str(f"failures {counts['failed']}", refresh=False)
+    finally:
+        if bar is not None:
+            bar.close()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return counts
+
+
+def summary_table(ds):
+    """A pandas DataFrame: one row per point, the swept parameters then the scalars."""
+    import pandas as pd
+
+    coords = [c for c in ds.coords if ds[c].dims == ("point",) and c != "point"]
+    cols = {c: ds[c].values for c in coords}
+    cols.update({k: ds[k].values for k in list(SCALARS) + ["status"]})
+    return pd.DataFrame(cols, index=pd.Index(ds.point.values, name="point"))
+
+
+def plot_sweep(ds, y: str, x: str, x2: str | None = None):
+    """A scalar ``y`` against one swept parameter (lines, one per value of ``x2``) or a
+    heat map against two (``x2`` given and both gridded)."""
+    from .figures.common import new
+
+    xs = _coordinate_name(x)
+    if xs not in ds.coords:
+        raise ConfigError(f"'{x}' is not a swept parameter of this store")
+    if y not in ds:
+        raise ConfigError(f"'{y}' is not a scalar of this store (one of {', '.join(SCALARS)})")
+    table = summary_table(ds)
+    fig, ax = new()
+    if x2 is None:
+        t = table.sort_values(xs)
+        ax.plot(t[xs], t[y], "o-")
+    else:
+        x2s = _coordinate_name(x2)
+        if x2s not in ds.coords:
+            raise ConfigError(f"'{x2}' is not a swept parameter of this store")
+        pivot = table.pivot_table(index=x2s, columns=xs, values=y)
+        mesh = ax.pcolormesh(np.arange(pivot.shape[1] + 1), np.arange(pivot.shape[0] + 1),
+                             pivot.values, shading="flat")
+        ax.set_xticks(np.arange(pivot.shape[1]) + 0.5, [f"{v:g}" for v in pivot.columns])
+        ax.set_yticks(np.arange(pivot.shape[0]) + 0.5, [f"{v:g}" for v in pivot.index])
+        ax.set_ylabel(x2)
+        fig.colorbar(mesh, ax=ax, label=f"{y} [{SCALARS.get(y, ('', ''))[1]}]")
+    ax.set_xlabel(x)
+    if x2 is None:
+        ax.set_ylabel(f"{y} [{SCALARS.get(y, ('', ''))[1]}]")
+    return fig

@@ -1,0 +1,139 @@
+"""Parameter sweeps on a Dask LocalCluster, into one Zarr store."""
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from granchain.errors import ConfigError
+from granchain.sweep import SCALARS, open_sweep, parse_sweep, run_point, run_sweep
+
+SWEEP = """
+[chain]
+n = 150
+[run]
+t_end = 1.2e-3
+integrator = "verlet"
+[sweep]
+grid = {"chain.stiffness" = [1e6, 1e7], "chain.delta0" = [3e-4, 5e-4]}
+points = [{"run.integrator" = "verlet"}, {"run.integrator" = "gear5"}]
+"""
+EXACT = [k for k in SCALARS if k != "wall_time"]
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    from dask.distributed import LocalCluster
+
+    c = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
+    yield c
+    c.close()
+
+
+def test_grid_times_points_expansion_and_validation():
+    spec = parse_sweep(SWEEP)
+    assert len(spec.points) == 8 and spec.swept == ["chain.stiffness", "chain.delta0",
+                                                    "run.integrator"]
+    for bad, match in ((SWEEP.replace("chain.delta0", "chain.delta"), "chain.delta"),
+                       (SWEEP + 'keep = ["everything"]\n', "keep"),
+                       ("[chain]\nn = 10\n", r"\[sweep\]")):
+        with pytest.raises(ConfigError, match=match):
+            parse_sweep(bad)
+
+
+def test_store_holds_every_point_equal_to_a_serial_run_and_resume_runs_only_missing(
+        cluster, tmp_path):
+    spec = parse_sweep(SWEEP)
+    store = tmp_path / "study.zarr"
+    counts = run_sweep(spec, store, scheduler=cluster.scheduler_address, progress=False,
+                       log=lambda m: None)
+    assert counts == {"done": 8, "failed": 0}
+    ds = open_sweep(store)
+    assert list(ds.status.values) == ["completed"] * 8
+    assert ds.attrs["sweep_file"] == SWEEP and "granchain_version" in ds.attrs
+    np.testing.assert_array_equal(ds.chain_stiffness.values, [1e6] * 4 + [1e7] * 4)
+    for i, point in enumerate(spec.points):
+        serial = run_point(spec.base, point)
+        for key in EXACT:
+            assert ds[key].values[i] == serial[key] or (np.isnan(ds[key].values[i])
+                                                        and np.isnan(serial[key])), key
+    # forget two points, as an interrupted sweep would have them, and resume
+    blank = xr.Dataset({"status": ("point", np.array(["", ""], dtype="U24"))})
+    blank.to_zarr(store, region={"point": slice(2, 4)})
+    before = ds.wall_time.values.copy()
+    counts = run_sweep(spec, store, scheduler=cluster.scheduler_address, resume=True,
+                       progress=False, log=lambda m: None)
+    assert counts["done"] == 8
+    again = open_sweep(store)
+    assert list(again.status.values) == ["completed"] * 8
+    changed = np.nonzero(again.wall_time.values != before)[0]
+    assert list(changed) == [2, 3]  # only the missing points ran
+    with pytest.raises(ConfigError, match="exists"):
+        run_sweep(spec, store, scheduler=cluster.scheduler_address, progress=False,
+                  log=lambda m: None)
+
+
+def test_a_failing_point_is_recorded_and_the_others_go_on(cluster, tmp_path):
+    text = SWEEP.replace('points = [{"run.integrator" = "verlet"}, {"run.integrator" = '
+                         '"gear5"}]', 'points = [{"run.dt" = 1e-8}, {"run.dt" = 1e-4, '
+                         '"run.sample_every" = 1e-4}]')
+    spec = parse_sweep(text)
+    run_sweep(spec, tmp_path / "s.zarr", scheduler=cluster.scheduler_address,
+              progress=False, log=lambda m: None)
+    ds = open_sweep(tmp_path / "s.zarr")
+    status = list(ds.status.values)
+    assert status.count("completed") == 4 and status.count("invalid") == 4
+    bad = [str(m) for m, s in zip(ds.message.values, status, strict=True) if s == "invalid"]
+    assert all("stability limit" in m for m in bad)
+
+
+def test_a_worker_killed_mid_sweep_is_replaced_and_no_point_is_lost(tmp_path):
+    from dask.distributed import Client, LocalCluster
+
+    text = SWEEP.replace("n = 150", "n = 1500").replace("t_end = 1.2e-3", "t_end = 3e-3")
+    spec = parse_sweep(text)
+    store = tmp_path / "k.zarr"
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=":0") as cluster, Client(cluster) as client:
+        pids = list(client.run(os.getpid).values())
+        box = {}
+        worker = threading.Thread(target=lambda: box.update(counts=run_sweep(
+            spec, store, scheduler=cluster.scheduler_address, progress=False,
+            log=lambda m: None)))
+        worker.start()
+        time.sleep(4.0)
+        os.kill(pids[0], signal.SIGKILL)
+        worker.join(timeout=300)
+    assert box["counts"]["done"] == 8
+    ds = open_sweep(store)
+    assert list(ds.status.values) == ["completed"] * 8
+    serial = run_point(spec.base, spec.points[5])
+    assert ds.alpha.values[5] == serial["alpha"]
+
+
+def test_cli_sweep_summary_and_plot(tmp_path):
+    sweep_file = tmp_path / "s.toml"
+    sweep_file.write_text(SWEEP.replace('points = [{"run.integrator" = "verlet"}, '
+                                        '{"run.integrator" = "gear5"}]', ""))
+    store, csv, png = tmp_path / "s.zarr", tmp_path / "s.csv", tmp_path / "s.png"
+    cli = [sys.executable, "-m", "granchain.cli"]
+    p = subprocess.run(cli + ["sweep", str(sweep_file), "--out", str(store), "--workers", "2",
+                              "-q"], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert "dask:" in p.stderr
+    p = subprocess.run(cli + ["sweep-summary", str(store), "--csv", str(csv)],
+                       capture_output=True, text=True)
+    assert p.returncode == 0 and "alpha" in p.stdout and csv.read_text().count("\n") == 5
+    p = subprocess.run(cli + ["sweep-plot", str(store), "--y", "beta", "--x",
+                              "chain.stiffness", "--x2", "chain.delta0", "--out", str(png)],
+                       capture_output=True, text=True)
+    assert p.returncode == 0 and png.stat().st_size > 5000
+    p = subprocess.run(cli + ["sweep-plot", str(store), "--y", "beta", "--x", "chain.n",
+                              "--out", str(png)], capture_output=True, text=True)
+    assert p.returncode == 2 and "not a swept parameter" in p.stderr
