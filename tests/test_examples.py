@@ -23,3 +23,11 @@ def test_example_config_is_valid():
 
     cfg = load_config(EXAMPLES / "paper.toml")
     assert cfg.chain.n == 1500 and cfg.run.record_contacts
+
+
+def test_robustness_sweep_file_is_valid():
+    from granchain.sweep import load_sweep
+
+    spec = load_sweep(EXAMPLES / "robustness.toml")
+    assert len(spec.points) == 9
+    assert {p["chain.stiffness"] for p in spec.points} == {1e6, 1e7, 1e8}

@@ -20,7 +20,8 @@ from granchain.cli import app
 from granchain.integrate import Simulation
 
 CLI = [sys.executable, "-m", "granchain.cli"]
-ARGS = ["--set", "chain.n=1500", "--set", "run.t_end=1.2e-2", "--set", "run.record_contacts=true",
+ARGS = ["--set", "chain.n=1500", "--set", "run.t_end=1.2e-2", "--set", "run.integrator=rk4",
+        "--set", "run.record_contacts=true",
         "-q"]
 
 
@@ -38,11 +39,11 @@ def test_killed_runs_resume_to_the_bit_identical_result(tmp_path):
     rng = random.Random(7)
     kills = 0
     cmd = CLI + ["run", *ARGS, "--out", str(out), "--checkpoint", str(ckpt),
-                 "--checkpoint-every", "0.1"]
-    for _ in range(12):
+                 "--checkpoint-every", "0.2"]
+    while True:  # three SIGKILLs at random moments, then let the last resume finish
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
-            proc.wait(timeout=rng.uniform(2.0, 3.5))
+            proc.wait(timeout=rng.uniform(2.0, 3.5) if kills < 3 else 300)
         except subprocess.TimeoutExpired:
             proc.send_signal(signal.SIGKILL)
             proc.wait()
@@ -50,8 +51,8 @@ def test_killed_runs_resume_to_the_bit_identical_result(tmp_path):
         if proc.returncode == 0:
             break
         if ckpt.exists():  # continue from the last complete checkpoint
-            cmd = CLI + ["run", "--resume", str(ckpt), "-q", "--checkpoint-every", "0.1"]
-    assert kills >= 2, "the run finished before it could be killed twice"
+            cmd = CLI + ["run", "--resume", str(ckpt), "-q", "--checkpoint-every", "0.2"]
+    assert kills == 3
     assert out.exists() and not ckpt.exists()
     assert_same_variables(gc.load(out).data, gc.load(ref).data)
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]

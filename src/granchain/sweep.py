@@ -146,6 +146,7 @@ def run_point(base: dict, overrides: dict, keep: tuple = ()) -> dict:
     except ConfigError as err:
         return {**out, "status": "invalid", "message": str(err)}
     run = cfg.run
+    # the paper's collapse times 0.3, 0.6, 0.9, 1.2 x 1e-2 s, as fractions of its 1.4e-2 s
     collapse_times = [run.t_end * f for f in (3 / 14, 6 / 14, 9 / 14, 12 / 14)]
     if run.snapshots is None:  # the collapse needs four snapshots of the front
         run = run.model_copy(update={"snapshots": sorted(set(run.snapshot_times
@@ -197,9 +198,10 @@ def _template(spec: SweepSpec, first: dict | None):
     coords: dict[str, Any] = {"point": ("point", np.arange(n))}
     for key in spec.swept:
         values = [p.get(key, np.nan) for p in spec.points]
-        arr = np.array(values, dtype=object)
-        arr = arr.astype(float) if all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                                       for v in values) else arr.astype(str)
+        if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+            arr = np.array(values, dtype=float)
+        else:  # strings, booleans, lists (e.g. run.snapshots): their TOML/JSON text
+            arr = np.array([v if isinstance(v, str) else json.dumps(v) for v in values])
         coords[_coordinate_name(key)] = ("point", arr, {"long_name": key})
     if first is not None and "series" in first:
         t = first["series"]["t"]
