@@ -121,3 +121,33 @@ def test_window_on_and_off_are_bit_identical(name, n, t_end):
         np.testing.assert_array_equal(on[var].values, off[var].values, err_msg=var)
     if n == 400:  # the window really skipped beads
         assert on.attrs["diag_bead_steps"] < off.attrs["diag_bead_steps"]
+
+
+PARALLEL = {"verlet": steppers.verlet_step_parallel, "rk4": steppers.rk4_step_parallel,
+            "gear5": steppers.gear5_step_parallel}
+
+
+@pytest.mark.parametrize("name", ["verlet", "rk4", "gear5"])
+@pytest.mark.parametrize("nblocks", [2, 3, 7])
+def test_parallel_step_is_bit_identical_to_the_serial_step(rng, name, nblocks):
+    law = BilinearContact(1e7, 0.3).kernel_law()
+    kernel = INTEGRATORS[name].kernel
+    y = random_state(rng, steppers.STATE_ROWS[kernel])
+    inv_mass = np.full(N, 1.0 / MASS)
+    work = np.zeros((steppers.WORK_ROWS[kernel], N))
+    y2, work2 = y.copy(), work.copy()
+    for _ in range(3):
+        STEPS[name](kernel(DT), law, y, work, inv_mass, 1, 50)
+        PARALLEL[name](kernel(DT), law, y2, work2, inv_mass, 1, 50, nblocks, True)
+    np.testing.assert_array_equal(y, y2)
+
+
+@pytest.mark.parametrize("name", ["verlet", "gear5", "rk4"])
+def test_a_run_on_two_threads_is_bit_identical(name):
+    import granchain as gc
+
+    kw = dict(t_end=1e-3, integrator=name, snapshots=[5e-4, 1e-3])
+    one = gc.simulate(gc.Chain(n=300), **kw).data
+    two = gc.simulate(gc.Chain(n=300), threads=2, parallel_min_beads=20, **kw).data
+    for var in one.data_vars:
+        np.testing.assert_array_equal(one[var].values, two[var].values, err_msg=var)

@@ -83,6 +83,9 @@ def run(
     checkpoint_every: Annotated[float, typer.Option(
         "--checkpoint-every", help="Wall-clock seconds between checkpoints [s].", min=0.0)]
     = 60.0,
+    threads: Annotated[int | None, typer.Option(
+        "--threads", help="CPU threads for the chain (same result as one thread; also "
+        "with --resume) [default: run.threads].", min=1)] = None,
 ):
     import signal
 
@@ -94,16 +97,17 @@ def run(
             if config is not None or set_:
                 _fail("--resume takes its configuration from the checkpoint; "
                       "give no CONFIG or --set with it")
-            sim = Simulation.from_checkpoint(resume)
+            sim = Simulation.from_checkpoint(resume, threads=threads)
             out = out or (Path(sim.out) if sim.out else None)
             if out is None:
                 _fail("the checkpoint names no result file; pass --out")
             checkpoint = checkpoint or resume
             force = True  # the file, if any, is this run's own
         else:
+            overrides = list(set_ or []) + ([f"run.threads={threads}"] if threads else [])
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                cfg: Config = load_config(config, set_ or [])
+                cfg: Config = load_config(config, overrides)
             for message in dict.fromkeys(str(w.message) for w in caught):
                 typer.echo(f"granchain: warning: {message}", err=True)
             out = out or Path("run.nc")

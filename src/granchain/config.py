@@ -178,8 +178,12 @@ class Run(_Section):
                                 "true or false")
     max_energy_error: float = _f(1e-3, "stop when the relative energy error exceeds this",
                                  "finite, > 0", gt=0)
+    threads: int = _f(1, "CPU threads for one chain (bit-identical to one thread)",
+                      "integer >= 1", ge=1)
+    parallel_min_beads: int = _f(50_000, "use the threads once this many beads are computed",
+                                 "integer >= 2", ge=2)
 
-    @field_validator("contacts_first", mode="before")
+    @field_validator("contacts_first", "threads", "parallel_min_beads", mode="before")
     @classmethod
     def _integral(cls, value):
         if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):

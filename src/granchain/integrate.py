@@ -286,11 +286,18 @@ class Simulation:
     def _compile(self):
         # compile (or load from numba's cache) before the clock for the run starts
         t0 = time.perf_counter()
+        self.nblocks = 1
+        if self.run.threads > 1:
+            import numba
+
+            self.nblocks = min(self.run.threads, numba.config.NUMBA_NUM_THREADS)
+            numba.set_num_threads(self.nblocks)
         scratch = self.samples[:1].copy()
         steppers.run_segment(self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
                              self.lo, self.run.window, self.active, self.step_no, 0,
                              self.stride, scratch, 0, self.v_scale, self.obs,
-                             self.run.flush_subnormals)
+                             self.run.flush_subnormals, self.nblocks,
+                             self.run.parallel_min_beads)
         self.compile_s += time.perf_counter() - t0
 
     def _record(self, step_no):
@@ -339,7 +346,7 @@ class Simulation:
                     self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
                     self.lo, run.window, self.active, self.step_no, target - self.step_no,
                     self.stride, self.samples, self.n_samples, self.v_scale, self.obs,
-                    run.flush_subnormals)
+                    run.flush_subnormals, self.nblocks, run.parallel_min_beads)
                 elapsed = time.perf_counter() - t0
                 self.run_s += elapsed
                 done = step_no - self.step_no
@@ -431,8 +438,11 @@ class Simulation:
         return path
 
     @classmethod
-    def from_checkpoint(cls, path) -> Simulation:
-        """Resume a run from a checkpoint written by :meth:`save_checkpoint`."""
+    def from_checkpoint(cls, path, threads: int | None = None) -> Simulation:
+        """Resume a run from a checkpoint written by :meth:`save_checkpoint`.
+
+        ``threads`` may differ from the original run's: the result is the same to the bit.
+        """
         path = Path(path)
         try:
             with np.load(path, allow_pickle=False) as z:
@@ -451,6 +461,8 @@ class Simulation:
                               f"{CHECKPOINT_VERSION}")
         chain = Chain(**meta["config"]["chain"])
         run = Run(**meta["config"]["run"])
+        if threads is not None:
+            run = run.model_copy(update={"threads": int(threads)})
         self = cls.__new__(cls)
         self.chain, self.run = chain, run
         self.spec = INTEGRATORS[run.integrator]

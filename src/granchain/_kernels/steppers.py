@@ -9,7 +9,7 @@ left untouched, which is how a held bead (lo = 1) and the front-following window
 
 from typing import NamedTuple
 
-from numba import njit
+from numba import njit, prange
 from numba.extending import overload
 
 from .forces import accelerations, accelerations_and_kick
@@ -44,56 +44,62 @@ class Gear5(NamedTuple):
     dt: float
 
 
-# Steps loop over slices [lo:hi] of the rows (see forces.accelerations: vectorisation).
+# Each step is a sequence of passes over beads [i0, i1), written once as block functions:
+# the serial step runs each pass over [lo, hi); the parallel step splits [lo, hi) into
+# blocks, one per thread, and runs each pass on the blocks in parallel (a pass reads the
+# neighbours that the previous pass wrote, so passes are separated by a join). The same
+# operations reach every element in both, so the results are the same to the bit.
+# Passes loop over slices (see forces.accelerations: vectorisation).
+
+
 @njit(cache=True)
-def verlet_step(integrator, law, y, work, inv_mass, lo, hi):
-    dt = integrator.dt
-    half = 0.5 * dt
-    u = y[0][lo:hi]
-    v = y[1][lo:hi]
-    a = y[2][lo:hi]
+def _verlet_kick_drift(y, half, dt, i0, i1):
+    u = y[0][i0:i1]
+    v = y[1][i0:i1]
+    a = y[2][i0:i1]
     for i in range(u.size):
         vi = v[i] + half * a[i]
         v[i] = vi
         u[i] += dt * vi
-    accelerations_and_kick(law, y[0], inv_mass, y[2], y[1], half, lo, hi)
 
 
 @njit(cache=True)
-def rk4_step(integrator, law, y, work, inv_mass, lo, hi):
-    # Classical RK4 on (u, v) for u'' = a(u), written with position stages only (the
-    # same method, algebraically): k1 = a(u), k2 = a(u + h/2 v),
-    # k3 = a(u + h/2 v + h^2/4 k1), k4 = a(u + h v + h^2/2 k2);
-    # u += h v + h^2/6 (k1 + k2 + k3), v += h/6 (k1 + 2 k2 + 2 k3 + k4).
-    # Fewer arrays per pass than the textbook form: the step is memory bound.
-    h = integrator.dt
-    half = 0.5 * h
-    h2_4 = 0.25 * h * h
-    h2_2 = 0.5 * h * h
+def verlet_step(integrator, law, y, work, inv_mass, lo, hi):
+    half = 0.5 * integrator.dt
+    _verlet_kick_drift(y, half, integrator.dt, lo, hi)
+    accelerations_and_kick(law, y[0], inv_mass, y[2], y[1], half, lo, hi)
+
+
+# Classical RK4 on (u, v) for u'' = a(u), written with position stages only (the same
+# method, algebraically): k1 = a(u), k2 = a(u + h/2 v), k3 = a(u + h/2 v + h^2/4 k1),
+# k4 = a(u + h v + h^2/2 k2); u += h v + h^2/6 (k1 + k2 + k3),
+# v += h/6 (k1 + 2 k2 + 2 k3 + k4). Fewer arrays per pass than the textbook form: the
+# step is memory bound. work rows: k1, k2, k3, k4, stage positions.
+@njit(cache=True)
+def _rk4_stage(y, work, cv, ck, k_row, i0, i1):
+    """stage positions = u + cv v + ck k[k_row] (ck = 0: no k term)."""
+    u = y[0][i0:i1]
+    v = y[1][i0:i1]
+    k = work[k_row][i0:i1]
+    us = work[4][i0:i1]
+    if ck == 0.0:
+        for i in range(u.size):
+            us[i] = u[i] + cv * v[i]
+    else:
+        for i in range(u.size):
+            us[i] = u[i] + cv * v[i] + ck * k[i]
+
+
+@njit(cache=True)
+def _rk4_final(y, work, h, i0, i1):
     h2_6 = h * h / 6.0
     sixth = h / 6.0
-    u = y[0][lo:hi]
-    v = y[1][lo:hi]
-    k1 = work[0][lo:hi]
-    k2 = work[1][lo:hi]
-    k3 = work[2][lo:hi]
-    k4 = work[3][lo:hi]
-    us = work[4][lo:hi]
-    # beads just outside [lo, hi) are frozen: their stage positions are their positions
-    if lo >= 1:
-        work[4][lo - 1] = y[0][lo - 1]
-    if hi < y.shape[1]:
-        work[4][hi] = y[0][hi]
-    accelerations(law, y[0], inv_mass, work[0], lo, hi)
-    for i in range(u.size):
-        us[i] = u[i] + half * v[i]
-    accelerations(law, work[4], inv_mass, work[1], lo, hi)
-    for i in range(u.size):
-        us[i] = u[i] + half * v[i] + h2_4 * k1[i]
-    accelerations(law, work[4], inv_mass, work[2], lo, hi)
-    for i in range(u.size):
-        us[i] = u[i] + h * v[i] + h2_2 * k2[i]
-    accelerations(law, work[4], inv_mass, work[3], lo, hi)
+    u = y[0][i0:i1]
+    v = y[1][i0:i1]
+    k1 = work[0][i0:i1]
+    k2 = work[1][i0:i1]
+    k3 = work[2][i0:i1]
+    k4 = work[3][i0:i1]
     for i in range(u.size):
         vi = v[i]
         u[i] += h * vi + h2_6 * (k1[i] + k2[i] + k3[i])
@@ -101,17 +107,37 @@ def rk4_step(integrator, law, y, work, inv_mass, lo, hi):
 
 
 @njit(cache=True)
-def gear5_step(integrator, law, y, work, inv_mass, lo, hi):
-    c0, c1, c2, c3, c4, c5 = GEAR5_CORRECTOR
-    h2 = 0.5 * integrator.dt * integrator.dt
-    r0 = y[0][lo:hi]
-    r1 = y[1][lo:hi]
-    r2 = y[2][lo:hi]
-    r3 = y[3][lo:hi]
-    r4 = y[4][lo:hi]
-    r5 = y[5][lo:hi]
-    a = work[0][lo:hi]
-    # predictor: Taylor series, i.e. the Pascal-triangle matrix on scaled derivatives
+def _rk4_freeze_edges(y, work, lo, hi):
+    # beads just outside [lo, hi) are frozen: their stage positions are their positions
+    if lo >= 1:
+        work[4][lo - 1] = y[0][lo - 1]
+    if hi < y.shape[1]:
+        work[4][hi] = y[0][hi]
+
+
+@njit(cache=True)
+def rk4_step(integrator, law, y, work, inv_mass, lo, hi):
+    h = integrator.dt
+    _rk4_freeze_edges(y, work, lo, hi)
+    accelerations(law, y[0], inv_mass, work[0], lo, hi)
+    _rk4_stage(y, work, 0.5 * h, 0.0, 0, lo, hi)
+    accelerations(law, work[4], inv_mass, work[1], lo, hi)
+    _rk4_stage(y, work, 0.5 * h, 0.25 * h * h, 0, lo, hi)
+    accelerations(law, work[4], inv_mass, work[2], lo, hi)
+    _rk4_stage(y, work, h, 0.5 * h * h, 1, lo, hi)
+    accelerations(law, work[4], inv_mass, work[3], lo, hi)
+    _rk4_final(y, work, h, lo, hi)
+
+
+@njit(cache=True)
+def _gear5_predict(y, i0, i1):
+    # Taylor series, i.e. the Pascal-triangle matrix on scaled derivatives
+    r0 = y[0][i0:i1]
+    r1 = y[1][i0:i1]
+    r2 = y[2][i0:i1]
+    r3 = y[3][i0:i1]
+    r4 = y[4][i0:i1]
+    r5 = y[5][i0:i1]
     for i in range(r0.size):
         x5 = r5[i]
         x4 = r4[i]
@@ -122,8 +148,19 @@ def gear5_step(integrator, law, y, work, inv_mass, lo, hi):
         r2[i] = x2 + 3.0 * x3 + 6.0 * x4 + 10.0 * x5
         r3[i] = x3 + 4.0 * x4 + 10.0 * x5
         r4[i] = x4 + 5.0 * x5
-    accelerations(law, y[0], inv_mass, work[0], lo, hi)
-    # corrector: the mismatch between the force and the predicted r2
+
+
+@njit(cache=True)
+def _gear5_correct(y, work, h2, i0, i1):
+    # the mismatch between the force and the predicted r2
+    c0, c1, c2, c3, c4, c5 = GEAR5_CORRECTOR
+    r0 = y[0][i0:i1]
+    r1 = y[1][i0:i1]
+    r2 = y[2][i0:i1]
+    r3 = y[3][i0:i1]
+    r4 = y[4][i0:i1]
+    r5 = y[5][i0:i1]
+    a = work[0][i0:i1]
     for i in range(r0.size):
         corr = h2 * a[i] - r2[i]
         r0[i] += c0 * corr
@@ -132,6 +169,96 @@ def gear5_step(integrator, law, y, work, inv_mass, lo, hi):
         r3[i] += c3 * corr
         r4[i] += c4 * corr
         r5[i] += c5 * corr
+
+
+@njit(cache=True)
+def gear5_step(integrator, law, y, work, inv_mass, lo, hi):
+    _gear5_predict(y, lo, hi)
+    accelerations(law, y[0], inv_mass, work[0], lo, hi)
+    _gear5_correct(y, work, 0.5 * integrator.dt * integrator.dt, lo, hi)
+
+
+@njit(cache=True, inline="always")
+def _block(lo, hi, b, nblocks):
+    size = hi - lo
+    return lo + size * b // nblocks, lo + size * (b + 1) // nblocks
+
+
+# Parallel steps: the flush-to-zero mode is per thread, so every block sets its own.
+@njit(cache=True, parallel=True)
+def verlet_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+    half = 0.5 * integrator.dt
+    for b in prange(nblocks):
+        i0, i1 = _block(lo, hi, b, nblocks)
+        old = enter_flush_to_zero(flush)
+        _verlet_kick_drift(y, half, integrator.dt, i0, i1)
+        leave_flush_to_zero(old)
+    for b in prange(nblocks):
+        i0, i1 = _block(lo, hi, b, nblocks)
+        old = enter_flush_to_zero(flush)
+        accelerations_and_kick(law, y[0], inv_mass, y[2], y[1], half, i0, i1)
+        leave_flush_to_zero(old)
+
+
+@njit(cache=True, parallel=True)
+def _parallel_accelerations(law, u, inv_mass, acc, lo, hi, nblocks, flush):
+    for b in prange(nblocks):
+        i0, i1 = _block(lo, hi, b, nblocks)
+        old = enter_flush_to_zero(flush)
+        accelerations(law, u, inv_mass, acc, i0, i1)
+        leave_flush_to_zero(old)
+
+
+@njit(cache=True, parallel=True)
+def _parallel_rk4_stage(y, work, cv, ck, k_row, lo, hi, nblocks, flush):
+    for b in prange(nblocks):
+        i0, i1 = _block(lo, hi, b, nblocks)
+        old = enter_flush_to_zero(flush)
+        _rk4_stage(y, work, cv, ck, k_row, i0, i1)
+        leave_flush_to_zero(old)
+
+
+@njit(cache=True, parallel=True)
+def _parallel_rk4_final(y, work, h, lo, hi, nblocks, flush):
+    for b in prange(nblocks):
+        i0, i1 = _block(lo, hi, b, nblocks)
+        old = enter_flush_to_zero(flush)
+        _rk4_final(y, work, h, i0, i1)
+        leave_flush_to_zero(old)
+
+
+@njit(cache=True)
+def rk4_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+    h = integrator.dt
+    _rk4_freeze_edges(y, work, lo, hi)
+    _parallel_accelerations(law, y[0], inv_mass, work[0], lo, hi, nblocks, flush)
+    _parallel_rk4_stage(y, work, 0.5 * h, 0.0, 0, lo, hi, nblocks, flush)
+    _parallel_accelerations(law, work[4], inv_mass, work[1], lo, hi, nblocks, flush)
+    _parallel_rk4_stage(y, work, 0.5 * h, 0.25 * h * h, 0, lo, hi, nblocks, flush)
+    _parallel_accelerations(law, work[4], inv_mass, work[2], lo, hi, nblocks, flush)
+    _parallel_rk4_stage(y, work, h, 0.5 * h * h, 1, lo, hi, nblocks, flush)
+    _parallel_accelerations(law, work[4], inv_mass, work[3], lo, hi, nblocks, flush)
+    _parallel_rk4_final(y, work, h, lo, hi, nblocks, flush)
+
+
+@njit(cache=True, parallel=True)
+def gear5_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+    for b in prange(nblocks):
+        i0, i1 = _block(lo, hi, b, nblocks)
+        old = enter_flush_to_zero(flush)
+        _gear5_predict(y, i0, i1)
+        leave_flush_to_zero(old)
+    for b in prange(nblocks):
+        i0, i1 = _block(lo, hi, b, nblocks)
+        old = enter_flush_to_zero(flush)
+        accelerations(law, y[0], inv_mass, work[0], i0, i1)
+        leave_flush_to_zero(old)
+    h2 = 0.5 * integrator.dt * integrator.dt
+    for b in prange(nblocks):
+        i0, i1 = _block(lo, hi, b, nblocks)
+        old = enter_flush_to_zero(flush)
+        _gear5_correct(y, work, h2, i0, i1)
+        leave_flush_to_zero(old)
 
 
 @njit(cache=True)
@@ -181,6 +308,29 @@ def _step(integrator, law, y, work, inv_mass, lo, hi):
     return None
 
 
+def step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+    """:func:`step` with the beads split into ``nblocks`` blocks run in parallel."""
+    raise NotImplementedError
+
+
+@overload(step_parallel)
+def _step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+    cls = integrator.instance_class
+    if cls is Verlet:
+        def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+            verlet_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush)
+        return impl
+    if cls is RK4:
+        def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+            rk4_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush)
+        return impl
+    if cls is Gear5:
+        def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+            gear5_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush)
+        return impl
+    return None
+
+
 @overload(reach)
 def _reach(integrator):
     # One force evaluation moves the disturbance by one bead; RK4 chains two in a step.
@@ -194,14 +344,16 @@ def _reach(integrator):
 
 @njit(cache=True)
 def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, step0, n_steps,
-                stride, samples, n_samples, v_scale, obs_params, flush):
+                stride, samples, n_samples, v_scale, obs_params, flush, nblocks=1,
+                parallel_min=1 << 62):
     """Advance ``n_steps`` steps from step number ``step0``; observe every ``stride`` steps.
 
     The one loop of granchain, for every integrator and contact law (their types select
     the compiled step and force). Observations go to ``samples[n_samples, :]`` onwards
     (fields: observe.FIELDS). With ``window`` only beads below ``active + reach`` are
     computed; ``active`` (one past the last bead whose state is nonzero) is updated after
-    each step.
+    each step. With ``nblocks`` > 1, steps over at least ``parallel_min`` beads run on
+    ``nblocks`` threads (the same result to the bit).
 
     Returns (step, active, n_samples, status): status 0 ok, else the fault code of
     :func:`observe`, in which case the loop stopped at that sample.
@@ -214,7 +366,10 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
     status = 0
     for _ in range(n_steps):
         hi = min(n, active + margin) if window else n
-        step(integrator, law, y, work, inv_mass, lo, hi)
+        if nblocks > 1 and hi - lo >= parallel_min:
+            step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush)
+        else:
+            step(integrator, law, y, work, inv_mass, lo, hi)
         step_no += 1
         active = extend_active(y, active)  # tracked in both modes: observations use it
         if step_no % stride == 0:
