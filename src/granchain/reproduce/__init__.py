@@ -28,9 +28,18 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print)
     log(f"granchain reproduce: {len(plan.runs)} simulations "
         f"({'quick' if quick else 'full size'}) into {out}/")
     ran = execute(plan.runs, out / "data", workers=workers, log=log)
+    log("robustness sweep (Dask)")
+    from ..sweep import open_sweep, run_sweep
+    from .plan import robustness_sweep
+
+    store = out / "data" / "robustness.zarr"
+    spec = robustness_sweep(plan)
+    run_sweep(spec, store, workers=workers, resume=store.exists(), progress=False,
+              log=lambda m: log(f"  {m}"))
+    robustness = open_sweep(store)
     t_sim = time.perf_counter() - t0
     log("analysis")
-    s, notes = summary.compute(plan, ran["results"])
+    s, notes = summary.compute(plan, ran["results"], robustness)
     s["version"] = __version__
     s["created"] = datetime.now(UTC).isoformat(timespec="seconds")
     s["notes"] = notes

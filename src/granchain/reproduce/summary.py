@@ -62,7 +62,8 @@ def _consecutive(agreed, peaks):
     return count
 
 
-def compute(plan: Plan, results: dict) -> tuple[dict, list[str]]:
+def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]]:
+    """``robustness``: the sweep store (xarray Dataset) of :func:`plan.robustness_sweep`."""
     main = results["main"]
     chain = main.chain
     notes: list[str] = []
@@ -236,18 +237,19 @@ def compute(plan: Plan, results: dict) -> tuple[dict, list[str]]:
 
     # robustness of the exponents (section 4.1)
     rows = []
-    for k in plan.stiffnesses:
-        for d0 in plan.overlaps:
-            res = results[_run_for_k(plan, k, d0)]
-            a, w = an.amplitude_decay(res), an.width_growth(res)
-            rows.append({"stiffness_N_per_m": k, "delta0_m": d0, "alpha": -a.exponent,
-                         "alpha_stderr": a.stderr, "beta": w.exponent, "beta_stderr": w.stderr})
+    for i in range(robustness.sizes["point"]):
+        p = robustness.isel(point=i)
+        rows.append({"stiffness_N_per_m": float(p.chain_stiffness),
+                     "delta0_m": float(p.chain_delta0), "alpha": float(p.alpha),
+                     "alpha_stderr": float(p.alpha_stderr), "beta": float(p.beta),
+                     "beta_stderr": float(p.beta_stderr), "status": str(p.status.values)})
     alphas = [r["alpha"] for r in rows]
     betas = [r["beta"] for r in rows]
     s["robustness"] = {"paper": {"alpha": PAPER["alpha"], "beta": PAPER["beta"]},
                        "ours": rows, "unit": "1",
                        "spread": {"alpha": max(alphas) - min(alphas),
                                   "beta": max(betas) - min(betas)},
+                       "store": "data/robustness.zarr (granchain sweep-summary)",
                        "note": "With F = k delta theta(delta) the model is exactly scale "
                                "invariant: u(t; k, delta0) = delta0 U(t sqrt(k/m)). Runs at "
                                "another k use dt and t_end scaled by sqrt(1e7/k), so the "
