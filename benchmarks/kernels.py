@@ -10,7 +10,6 @@ integrator. Samples are taken every 1e-7 s as in a normal run.
 import argparse
 import platform
 import statistics
-import time
 
 import granchain as gc
 
@@ -31,11 +30,9 @@ def ns_per_bead_step(integrator, steps, window, flush, repeat):
     gc.simulate(chain, t_end=100 * dt, dt=dt, integrator=integrator, snapshots=[])  # compile
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
         res = gc.simulate(chain, t_end=steps * dt, dt=dt, integrator=integrator, snapshots=[],
                           window=window, flush_subnormals=flush)
         times.append(res.diagnostics["run_s"])
-        del t0
     return statistics.median(times) / (chain.n * steps) * 1e9
 
 

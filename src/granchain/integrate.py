@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from . import reference
 from ._kernels import steppers
+from ._kernels.forces import accelerations
 from ._kernels.observe import FIELDS, N_FIELDS
 from ._version import __version__
 from .config import Chain, Config, Run, check_compatible
@@ -55,7 +55,7 @@ def _gear5_amplification(w):
     g = np.zeros(6)
     g[0] = -0.5 * w * w
     g[2] = -1.0
-    return (np.eye(6) + np.outer(steppers.GEAR5_CORRECTOR, g)) @ reference.PASCAL
+    return (np.eye(6) + np.outer(steppers.GEAR5_CORRECTOR, g)) @ steppers.GEAR5_PREDICTOR
 
 
 @cache
@@ -69,7 +69,6 @@ class IntegratorSpec:
 
     name: str
     kernel: type  # the NamedTuple that selects the compiled step
-    order: int  # global order of accuracy on smooth problems
     description: str
 
     @property
@@ -88,7 +87,8 @@ class IntegratorSpec:
     def initial_state(self, chain: Chain, u0, v0, inv_mass, lo, dt):
         """State rows at t = 0 from displacements u0 [m] and velocities v0 [m/s]."""
         law = chain.contact
-        a0 = reference.accelerations(law, u0, inv_mass, lo)
+        a0 = np.zeros_like(u0)
+        accelerations(law.kernel_law(), u0, inv_mass, a0, lo, u0.size)
         if self.name == "verlet":
             return np.array([u0, v0, a0])
         if self.name == "rk4":
@@ -115,9 +115,9 @@ class IntegratorSpec:
 
 
 INTEGRATORS: dict[str, IntegratorSpec] = {
-    "verlet": IntegratorSpec("verlet", steppers.Verlet, 2, "velocity Verlet (symplectic)"),
-    "rk4": IntegratorSpec("rk4", steppers.RK4, 4, "classical 4th-order Runge-Kutta"),
-    "gear5": IntegratorSpec("gear5", steppers.Gear5, 5,
+    "verlet": IntegratorSpec("verlet", steppers.Verlet, "velocity Verlet (symplectic)"),
+    "rk4": IntegratorSpec("rk4", steppers.RK4, "classical 4th-order Runge-Kutta"),
+    "gear5": IntegratorSpec("gear5", steppers.Gear5,
                             "Gear 5th-order predictor-corrector (6 scaled derivatives)"),
 }
 

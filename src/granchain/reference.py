@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._kernels.steppers import GEAR5_CORRECTOR
+from ._kernels.steppers import GEAR5_CORRECTOR, GEAR5_PREDICTOR
 
 
 def accelerations(law, u, inv_mass, lo=1, hi=None):
@@ -54,19 +54,10 @@ def rk4_step(dt, law, y, inv_mass, lo=1, hi=None):
     return np.array([u, v])
 
 
-#: Predictor: r(t+dt) = P r(t), P[i, j] = binomial(j, i) on scaled derivatives.
-PASCAL = np.array([[1, 1, 1, 1, 1, 1],
-                   [0, 1, 2, 3, 4, 5],
-                   [0, 0, 1, 3, 6, 10],
-                   [0, 0, 0, 1, 4, 10],
-                   [0, 0, 0, 0, 1, 5],
-                   [0, 0, 0, 0, 0, 1]], dtype=np.float64)
-
-
 def gear5_step(dt, law, y, inv_mass, lo=1, hi=None):
     s = slice(lo, hi)
     r = y.copy()
-    r[:, s] = PASCAL @ y[:, s]
+    r[:, s] = GEAR5_PREDICTOR @ y[:, s]
     a = accelerations(law, r[0], inv_mass, lo, hi)
     corr = 0.5 * dt * dt * a[s] - r[2, s]
     r[:, s] += np.asarray(GEAR5_CORRECTOR)[:, None] * corr[None, :]

@@ -9,6 +9,7 @@ left untouched, which is how a held bead (lo = 1) and the front-following window
 
 from typing import NamedTuple
 
+import numpy as np
 from numba import njit, prange
 from numba.extending import overload
 
@@ -17,6 +18,14 @@ from .fpenv import enter_flush_to_zero, leave_flush_to_zero
 from .observe import N_FIELDS, observe
 
 GEAR5_CORRECTOR = (3.0 / 16.0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0)
+#: Gear's predictor on the scaled derivatives: r(t+dt) = P r(t), P[i, j] = binomial(j, i)
+#: (written out term by term in _gear5_predict; this matrix is for analysis and tests)
+GEAR5_PREDICTOR = np.array([[1, 1, 1, 1, 1, 1],
+                            [0, 1, 2, 3, 4, 5],
+                            [0, 0, 1, 3, 6, 10],
+                            [0, 0, 0, 1, 4, 10],
+                            [0, 0, 0, 0, 1, 5],
+                            [0, 0, 0, 0, 0, 1]], dtype=np.float64)
 
 
 class Verlet(NamedTuple):
