@@ -137,3 +137,18 @@ def test_cli_sweep_summary_and_plot(tmp_path):
     p = subprocess.run(cli + ["sweep-plot", str(store), "--y", "beta", "--x", "chain.n",
                               "--out", str(png)], capture_output=True, text=True)
     assert p.returncode == 2 and "not a swept parameter" in p.stderr
+
+
+def test_kept_series_are_stored_per_point(cluster, tmp_path):
+    text = SWEEP.replace('points = [{"run.integrator" = "verlet"}, {"run.integrator" = '
+                         '"gear5"}]', 'keep = ["series"]')
+    spec = parse_sweep(text)
+    run_sweep(spec, tmp_path / "k.zarr", scheduler=cluster.scheduler_address,
+              progress=False, log=lambda m: None)
+    ds = open_sweep(tmp_path / "k.zarr")
+    assert ds.front_amplitude.dims == ("point", "t") and ds.sizes["point"] == 4
+    serial = run_point(spec.base, spec.points[3], spec.keep)
+    np.testing.assert_array_equal(ds.front_amplitude.values[3],
+                                  serial["series"]["front_amplitude"])
+    with pytest.raises(ConfigError, match="one time axis"):
+        parse_sweep(text.replace('"chain.delta0" = [3e-4, 5e-4]', '"run.t_end" = [1e-3]'))
