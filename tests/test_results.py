@@ -1,6 +1,7 @@
 """Result files: contents, units, attributes, round trip."""
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -37,6 +38,9 @@ def test_save_and_load_give_back_an_equal_result(result, tmp_path):
     assert again.chain == result.chain and again.run == result.run
     assert again.status == "completed"
     assert list(tmp_path.iterdir()) == [path]  # no temporary file left behind
+    mask = os.umask(0)
+    os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask  # an ordinary file's permissions
 
 
 def test_save_refuses_to_overwrite_when_asked(result, tmp_path):

@@ -25,7 +25,7 @@ from ._kernels.observe import FIELDS, N_FIELDS
 from ._version import __version__
 from .config import Chain, Config, Run, check_compatible
 from .errors import ConfigError
-from .result import Result, build_dataset
+from .result import Result, build_dataset, set_default_permissions
 
 #: Time a compiled segment runs between two returns to Python (progress, Ctrl-C) [s].
 SEGMENT_WALL_TIME = 0.25
@@ -431,6 +431,7 @@ class Simulation:
                 np.savez(fh, **arrays)
                 fh.flush()
                 os.fsync(fh.fileno())
+            set_default_permissions(tmp)
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)

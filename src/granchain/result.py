@@ -178,6 +178,14 @@ def remove_stale_temporaries(path: str | os.PathLike) -> int:
     return removed
 
 
+def set_default_permissions(path: str | os.PathLike) -> None:
+    """Give a file written through mkstemp (mode 0600) the permissions an ordinary new
+    file gets: 0666 less the process's umask."""
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(path, 0o666 & ~mask)
+
+
 def atomic_write_dataset(data: xr.Dataset, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -188,6 +196,7 @@ def atomic_write_dataset(data: xr.Dataset, path: Path) -> None:
         data.to_netcdf(tmp, engine=ENGINE, encoding=encoding)
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
+        set_default_permissions(tmp)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
