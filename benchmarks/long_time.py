@@ -32,7 +32,8 @@ def main():
         subprocess.run([sys.executable, "-m", "granchain.cli", "run", "--set", "chain.n=110000",
                         "--set", "run.t_end=1.0", "--set", "run.dt=1e-7", "--set",
                         "run.integrator=verlet", "--set", "run.sample_every=1e-6", "--set",
-                        "run.snapshots=[0.1, 1.0]", "--threads", str(args.threads),
+                        "run.snapshots=[0.1, 1.0]", "--set", "run.parallel_min_beads=10000",
+                        "--threads", str(args.threads),
                         "--out", str(out)], check=True)
     res = gc.load(out)
     print(f"{res}; run {res.diagnostics['run_s']:.0f} s; max energy error "
