@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 import time
 from dataclasses import dataclass
 from functools import cache
@@ -25,7 +24,7 @@ from ._kernels.observe import FIELDS, N_FIELDS
 from ._version import __version__
 from .config import Chain, Config, Run, check_compatible
 from .errors import ConfigError
-from .result import Result, build_dataset, set_default_permissions
+from .result import Result, atomic_write, build_dataset
 
 #: Time a compiled segment runs between two returns to Python (progress, Ctrl-C) [s].
 SEGMENT_WALL_TIME = 0.25
@@ -424,19 +423,11 @@ class Simulation:
             "contact_t": np.array(self.contact_t),
             "contacts": np.array(self.contacts, dtype=np.int8).reshape(-1, self.n_contacts),
         }
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as fh:
+        def write(tmp):
+            with open(tmp, "wb") as fh:
                 np.savez(fh, **arrays)
-                fh.flush()
-                os.fsync(fh.fileno())
-            set_default_permissions(tmp)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        return path
+
+        return atomic_write(path, write)
 
     @classmethod
     def from_checkpoint(cls, path, threads: int | None = None) -> Simulation:

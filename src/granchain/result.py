@@ -186,14 +186,18 @@ def set_default_permissions(path: str | os.PathLike) -> None:
     os.chmod(path, 0o666 & ~mask)
 
 
-def atomic_write_dataset(data: xr.Dataset, path: Path) -> None:
+def atomic_write(path: str | os.PathLike, write) -> Path:
+    """Write a file atomically: ``write(tmp)`` fills a temporary file in the same
+    directory, which is flushed to disk, given ordinary permissions and renamed over
+    ``path``; a crash at any moment leaves the old complete file or the new one, and a
+    failed write leaves no temporary behind (see :func:`remove_stale_temporaries` for a
+    process killed outright)."""
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
-        encoding = {name: {"compression": "gzip", "compression_opts": 4}
-                    for name in data.data_vars if data[name].size > 1024}
-        data.to_netcdf(tmp, engine=ENGINE, encoding=encoding)
+        write(tmp)
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         set_default_permissions(tmp)
@@ -201,6 +205,13 @@ def atomic_write_dataset(data: xr.Dataset, path: Path) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    return path
+
+
+def atomic_write_dataset(data: xr.Dataset, path: Path) -> None:
+    encoding = {name: {"compression": "gzip", "compression_opts": 4}
+                for name in data.data_vars if data[name].size > 1024}
+    atomic_write(path, lambda tmp: data.to_netcdf(tmp, engine=ENGINE, encoding=encoding))
 
 
 def load(path: str | os.PathLike) -> Result:

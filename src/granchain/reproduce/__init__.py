@@ -19,6 +19,7 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print)
     """
     from .. import figures
     from ..figures.common import save
+    from ..result import atomic_write
     from . import report, summary
     from .execute import execute
 
@@ -54,9 +55,8 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print)
     timing = {"total_s": total, "simulations_s": t_sim, "analysis_s": total - t_sim,
               "workers": workers, "runs_s": ran["timings"]}
     s["timing"] = timing
-    tmp = out / "summary.json.tmp"
-    tmp.write_text(json.dumps(s, indent=1, default=float))
-    tmp.replace(out / "summary.json")
+    text = json.dumps(s, indent=1, default=float)
+    atomic_write(out / "summary.json", lambda tmp: Path(tmp).write_text(text))
     report.write(out, s, notes, made, timing)
     log(f"wrote {out / 'report.html'} and {out / 'summary.json'} ({total:.1f} s)")
     return s

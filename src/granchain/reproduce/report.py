@@ -6,6 +6,8 @@ import base64
 import html
 from pathlib import Path
 
+from ..result import atomic_write
+
 
 def _fmt(x, digits=5):
     if x is None:
@@ -148,8 +150,5 @@ def write(out: Path, summary: dict, notes: list[str], figures: list[tuple[str, s
               + ", ".join(f"{k} {v:.1f} s" for k, v in sorted(
                   timing["runs_s"].items(), key=lambda kv: -kv[1])[:5]) + ".</p>",
               "</body></html>"]
-    path = out / "report.html"
-    tmp = path.with_suffix(".html.tmp")
-    tmp.write_text("\n".join(parts))
-    tmp.replace(path)
-    return path
+    text = "\n".join(parts)
+    return atomic_write(out / "report.html", lambda tmp: Path(tmp).write_text(text))
