@@ -151,3 +151,26 @@ def test_a_run_on_two_threads_is_bit_identical(name):
     two = gc.simulate(gc.Chain(n=300), threads=2, parallel_min_beads=20, **kw).data
     for var in one.data_vars:
         np.testing.assert_array_equal(one[var].values, two[var].values, err_msg=var)
+
+
+@pytest.mark.parametrize("name", ["verlet", "rk4", "gear5"])
+def test_no_tension_law_is_bilinear_law_at_r0_to_the_bit(rng, name):
+    from granchain._kernels.laws import BilinearLaw, NoTensionLaw
+
+    assert isinstance(BilinearContact(1e7, 0.0).kernel_law(), NoTensionLaw)
+    kernel = INTEGRATORS[name].kernel
+    y = random_state(rng, steppers.STATE_ROWS[kernel])
+    inv_mass = np.full(N, 1.0 / MASS)
+    work = np.zeros((steppers.WORK_ROWS[kernel], N))
+    y2, work2 = y.copy(), work.copy()
+    for _ in range(5):
+        STEPS[name](kernel(DT), NoTensionLaw(1e7), y, work, inv_mass, 1, N)
+        STEPS[name](kernel(DT), BilinearLaw(1e7, 0.0), y2, work2, inv_mass, 1, N)
+    np.testing.assert_array_equal(y, y2)
+    rows = []
+    for law in (NoTensionLaw(1e7), BilinearLaw(1e7, 0.0)):
+        row = np.zeros(N_FIELDS)
+        steppers.observe_now(law, y[:2], MASS * np.ones(N), 1, N, 1.0,
+                             np.array([3.0, 1e-2, 1e-6, 1e9]), row, True)
+        rows.append(row)
+    np.testing.assert_array_equal(rows[0], rows[1])

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._kernels.laws import BilinearLaw
+from ._kernels.laws import BilinearLaw, NoTensionLaw
 
 
 @dataclass(frozen=True)
@@ -57,5 +57,9 @@ class BilinearContact:
         """The stiffest branch [N/m]: sets the highest frequency 2 sqrt(k_max/m)."""
         return self.stiffness * max(1.0, self.traction_ratio)
 
-    def kernel_law(self) -> BilinearLaw:
+    def kernel_law(self) -> BilinearLaw | NoTensionLaw:
+        """The compiled law: r = 0 gets its own type, whose force loop skips the traction
+        branch (same results to the bit)."""
+        if self.traction_ratio == 0.0:
+            return NoTensionLaw(float(self.stiffness))
         return BilinearLaw(float(self.stiffness), float(self.traction_ratio))
