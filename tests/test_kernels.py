@@ -61,6 +61,42 @@ def test_one_step_matches_numpy_twin(rng, name, r, lo, hi):
     assert_close(y, expected)
 
 
+@pytest.mark.parametrize("r", [0.0, 0.5])
+@pytest.mark.parametrize("lo,hi", [(1, N), (0, N), (1, 30)])
+def test_verlet_velocity_matches_numpy_twin(rng, r, lo, hi):
+    law = BilinearContact(1e7, r)
+    y = random_state(rng, 2)
+    work = np.full((1, N), np.nan)
+    inv_mass = np.full(N, 1.0 / MASS)
+    v = steppers.verlet_velocity(steppers.Verlet(DT), law.kernel_law(), y, work, inv_mass,
+                                 lo, hi)
+    expected = reference.verlet_velocity(DT, law, y, inv_mass, lo, hi)
+    assert_close(v[:hi], expected[:hi])
+
+
+@pytest.mark.parametrize("r", [0.0, 1.0])
+def test_kick_drift_verlet_is_textbook_velocity_verlet(rng, r):
+    # the textbook form on (u, v, a), written out here, against the kernel's (u, w) form
+    law = BilinearContact(1e7, r)
+    inv_mass = np.full(N, 1.0 / MASS)
+    u, v = random_state(rng, 2)
+    u[0], v[0] = 0.0, 0.0  # held bead
+    a = reference.accelerations(law, u, inv_mass)
+    y = np.array([u.copy(), v - 0.5 * DT * a])
+    work = np.zeros((1, N))
+    for _ in range(200):
+        v = v + 0.5 * DT * a
+        u = u + DT * v
+        u[0], v[0] = 0.0, 0.0
+        a = reference.accelerations(law, u, inv_mass)
+        v = v + 0.5 * DT * a
+        steppers.verlet_step(steppers.Verlet(DT), law.kernel_law(), y, work, inv_mass, 1, N)
+    vel = steppers.verlet_velocity(steppers.Verlet(DT), law.kernel_law(), y, work, inv_mass,
+                                   1, N)
+    assert_close(y[0], u)
+    np.testing.assert_allclose(vel, v, rtol=0, atol=1e-12 * np.abs(v).max())
+
+
 def test_gear5_kernel_is_the_amplification_matrix_used_for_its_stability_limit():
     # bead 1 tied to the held bead 0 by one spring: x'' = -(k/m) x
     k = 1e7
@@ -86,8 +122,8 @@ def test_observation_matches_numpy_twin(rng, lo):
     e0 = 3.0
     params = np.array([e0, 1e-2, 1e-6, 1e9])
     row = np.zeros(N_FIELDS)
-    steppers.observe_now(law.kernel_law(), np.array([u, v]), mass, lo, N, 1.0, params, row,
-                         True)
+    steppers.observe_now(steppers.RK4(DT), law.kernel_law(), np.array([u, v]),
+                         np.zeros((5, N)), 1.0 / mass, mass, lo, N, 1.0, params, row, True)
     expected = reference.observe(law, u, v, mass, lo, 1e-2, 1e-6, e0)
     for col, name in enumerate(FIELDS[1:], start=1):
         assert row[col] == pytest.approx(expected[name], rel=1e-13), name
@@ -170,7 +206,7 @@ def test_no_tension_law_is_bilinear_law_at_r0_to_the_bit(rng, name):
     rows = []
     for law in (NoTensionLaw(1e7), BilinearLaw(1e7, 0.0)):
         row = np.zeros(N_FIELDS)
-        steppers.observe_now(law, y[:2], MASS * np.ones(N), 1, N, 1.0,
-                             np.array([3.0, 1e-2, 1e-6, 1e9]), row, True)
+        steppers.observe_now(kernel(DT), law, y, work, inv_mass, MASS * np.ones(N), 1, N - 1,
+                             1.0 / DT, np.array([3.0, 1e-2, 1e-6, 1e9]), row, True)
         rows.append(row)
     np.testing.assert_array_equal(rows[0], rows[1])

@@ -89,7 +89,7 @@ class IntegratorSpec:
         a0 = np.zeros_like(u0)
         accelerations(law.kernel_law(), u0, inv_mass, a0, lo, u0.size)
         if self.name == "verlet":
-            return np.array([u0, v0, a0])
+            return np.array([u0, v0 - 0.5 * dt * a0])  # (u, v - dt/2 a): kick-drift form
         if self.name == "rk4":
             return np.array([u0, v0])
         # Gear: the higher derivatives follow from the equations of motion, with the
@@ -167,7 +167,7 @@ def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = Fal
 
 
 CHECKPOINT_FORMAT = "granchain-checkpoint"
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2  # 2: Verlet state (u, v - dt/2 a)
 
 
 def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
@@ -262,11 +262,11 @@ class Simulation:
         self._setup_schedule()
         self._compile()
         law = self.law
-        steppers.observe_now(law, self.y, self.mass, self.lo, self.active, self.v_scale,
-                             self.obs, self.samples[0], run.flush_subnormals)
-        self.obs[0] = self.samples[0, 1]  # E(0)
-        steppers.observe_now(law, self.y, self.mass, self.lo, self.active, self.v_scale,
-                             self.obs, self.samples[0], run.flush_subnormals)
+        for _ in range(2):  # the second time with E(0) known
+            steppers.observe_now(self.integ, law, self.y, self.work, self.inv_mass, self.mass,
+                                 self.lo, self.active, self.v_scale, self.obs,
+                                 self.samples[0], run.flush_subnormals)
+            self.obs[0] = self.samples[0, 1]  # E(0)
         self._record(0)
 
     # -- set-up shared by a fresh start and a resumption
@@ -303,7 +303,9 @@ class Simulation:
         y, dt, nc = self.y, self.run.dt, self.n_contacts
         if step_no in self.snap_set:
             self.snap_u.append(y[0].copy())
-            self.snap_v.append(y[1] * self.v_scale)
+            self.snap_v.append(steppers.velocities_now(
+                self.integ, self.law, y, self.work, self.inv_mass, self.lo, self.v_scale,
+                self.run.flush_subnormals))
             self.snap_t.append(step_no * dt)
         if step_no in self.contact_set:
             self.contacts.append((y[0, :nc] - y[0, 1:nc + 1] > 0).astype(np.int8))

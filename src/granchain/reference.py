@@ -24,13 +24,20 @@ def accelerations(law, u, inv_mass, lo=1, hi=None):
 
 
 def verlet_step(dt, law, y, inv_mass, lo=1, hi=None):
-    u, v, a = (row.copy() for row in y)
+    """Velocity Verlet in kick-drift form on y = (u, w = v - dt/2 a(u))."""
+    u, w = (row.copy() for row in y)
     s = slice(lo, hi)
-    v[s] += 0.5 * dt * a[s]
-    u[s] += dt * v[s]
-    a[s] = accelerations(law, u, inv_mass, lo, hi)[s]
-    v[s] += 0.5 * dt * a[s]
-    return np.array([u, v, a])
+    w[s] += dt * accelerations(law, u, inv_mass, lo, hi)[s]
+    u[s] += dt * w[s]
+    return np.array([u, w])
+
+
+def verlet_velocity(dt, law, y, inv_mass, lo=1, hi=None):
+    """v = w + dt/2 a(u) on [lo, hi), w elsewhere [m/s]."""
+    v = y[1].copy()
+    s = slice(lo, hi)
+    v[s] += 0.5 * dt * accelerations(law, y[0], inv_mass, lo, hi)[s]
+    return v
 
 
 def rk4_step(dt, law, y, inv_mass, lo=1, hi=None):

@@ -6,11 +6,13 @@ from .laws import contact_force
 
 
 @njit(cache=True, inline="always")
-def _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, kick):
+def _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, store, kick):
+    # store: acc[i] = a_i; kick: v[i] += kick_dt * a_i (compile-time flags)
     n = u.size
     if lo <= 0 and n > 1:
         a0 = -contact_force(law, u[0] - u[1]) * inv_mass[0]
-        acc[0] = a0
+        if store:
+            acc[0] = a0
         if kick:
             v[0] += kick_dt * a0
     start = max(lo, 1)
@@ -28,13 +30,15 @@ def _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, kick):
         for j in range(out.size):
             f_right = contact_force(law, mid[j] - right[j])
             aj = (f_left - f_right) * im[j]
-            out[j] = aj
+            if store:
+                out[j] = aj
             if kick:
                 vel[j] += kick_dt * aj
             f_left = f_right
     if hi >= n and n - 1 >= start:
         last = contact_force(law, u[n - 2] - u[n - 1]) * inv_mass[n - 1]
-        acc[n - 1] = last
+        if store:
+            acc[n - 1] = last
         if kick:
             v[n - 1] += kick_dt * last
 
@@ -46,11 +50,11 @@ def accelerations(law, u, inv_mass, acc, lo, hi):
     Bead 0 has no left neighbour and bead N-1 no right one (free end). Entries outside
     [lo, hi) are not touched, so a held bead (lo = 1) keeps acc = 0.
     """
-    _assemble(law, u, inv_mass, acc, acc, 0.0, lo, hi, False)
+    _assemble(law, u, inv_mass, acc, acc, 0.0, lo, hi, True, False)
 
 
 @njit(cache=True)
-def accelerations_and_kick(law, u, inv_mass, acc, v, kick_dt, lo, hi):
-    """:func:`accelerations`, then v[i] += kick_dt * acc[i] on the same beads, in one pass
-    (Verlet's closing half-kick)."""
-    _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, True)
+def kick(law, u, inv_mass, v, kick_dt, lo, hi):
+    """v[i] += kick_dt * a_i for lo <= i < hi, the accelerations of :func:`accelerations`
+    used without being stored (Verlet's kick) [m/s]."""
+    _assemble(law, u, inv_mass, v, v, kick_dt, lo, hi, False, True)

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit, prange
 from numba.extending import overload
 
-from .forces import accelerations, accelerations_and_kick
+from .forces import accelerations, kick
 from .fpenv import enter_flush_to_zero, leave_flush_to_zero
 from .observe import N_FIELDS, observe
 
@@ -29,7 +29,14 @@ GEAR5_PREDICTOR = np.array([[1, 1, 1, 1, 1, 1],
 
 
 class Verlet(NamedTuple):
-    """Velocity Verlet. y rows: u [m], v [m/s], a [m/s^2]. work: unused."""
+    """Velocity Verlet, in its kick-drift form.
+
+    y rows: u_n [m] and w = v_n - dt/2 a(u_n) [m/s], the velocity half a step back. A step
+    is w += dt a(u_n) (now v_{n+1/2}), u_{n+1} = u_n + dt w: the positions of velocity
+    Verlet, algebraically, with one force pass and two arrays (one stream fewer than
+    u, v, a). The velocity at t_n, v_n = w + dt/2 a(u_n), is formed only when observed
+    (:func:`velocity`). work row 0: that velocity.
+    """
 
     dt: float
 
@@ -62,21 +69,33 @@ class Gear5(NamedTuple):
 
 
 @njit(cache=True)
-def _verlet_kick_drift(y, half, dt, i0, i1):
+def _verlet_drift(y, dt, i0, i1):
     u = y[0][i0:i1]
-    v = y[1][i0:i1]
-    a = y[2][i0:i1]
+    w = y[1][i0:i1]
     for i in range(u.size):
-        vi = v[i] + half * a[i]
-        v[i] = vi
-        u[i] += dt * vi
+        u[i] += dt * w[i]
 
 
 @njit(cache=True)
 def verlet_step(integrator, law, y, work, inv_mass, lo, hi):
+    kick(law, y[0], inv_mass, y[1], integrator.dt, lo, hi)
+    _verlet_drift(y, integrator.dt, lo, hi)
+
+
+@njit(cache=True)
+def verlet_velocity(integrator, law, y, work, inv_mass, lo, hi):
+    """work[0] = v_n = w + dt/2 a(u_n) on [lo, hi), = w elsewhere below hi [m/s]."""
+    v = work[0]
+    w = y[1]
+    for i in range(min(lo, hi)):
+        v[i] = w[i]
+    accelerations(law, y[0], inv_mass, v, lo, hi)
     half = 0.5 * integrator.dt
-    _verlet_kick_drift(y, half, integrator.dt, lo, hi)
-    accelerations_and_kick(law, y[0], inv_mass, y[2], y[1], half, lo, hi)
+    vs = v[lo:hi]
+    ws = w[lo:hi]
+    for i in range(vs.size):
+        vs[i] = ws[i] + half * vs[i]
+    return v
 
 
 # Classical RK4 on (u, v) for u'' = a(u), written with position stages only (the same
@@ -196,17 +215,24 @@ def _block(lo, hi, b, nblocks):
 # Parallel steps: the flush-to-zero mode is per thread, so every block sets its own.
 @njit(cache=True, parallel=True)
 def verlet_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
-    half = 0.5 * integrator.dt
+    # One parallel region: each block kicks all its beads, then drifts all but its two
+    # edge beads, whose positions the neighbouring blocks' kicks may still be reading;
+    # those are drifted after the join.
+    dt = integrator.dt
     for b in prange(nblocks):
         i0, i1 = _block(lo, hi, b, nblocks)
         old = enter_flush_to_zero(flush)
-        _verlet_kick_drift(y, half, integrator.dt, i0, i1)
+        kick(law, y[0], inv_mass, y[1], dt, i0, i1)
+        _verlet_drift(y, dt, i0 + 1, i1 - 1)
         leave_flush_to_zero(old)
-    for b in prange(nblocks):
+    u = y[0]
+    w = y[1]
+    for b in range(nblocks):
         i0, i1 = _block(lo, hi, b, nblocks)
-        old = enter_flush_to_zero(flush)
-        accelerations_and_kick(law, y[0], inv_mass, y[2], y[1], half, i0, i1)
-        leave_flush_to_zero(old)
+        if i1 > i0:
+            u[i0] += dt * w[i0]
+        if i1 - 1 > i0:
+            u[i1 - 1] += dt * w[i1 - 1]
 
 
 @njit(cache=True, parallel=True)
@@ -317,6 +343,24 @@ def _step(integrator, law, y, work, inv_mass, lo, hi):
     return None
 
 
+def velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale):
+    """(array, scale): the velocities of beads [0, hi) are array * scale [m/s] (compiled)."""
+    raise NotImplementedError
+
+
+@overload(velocity)
+def _velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale):
+    if integrator.instance_class is Verlet:
+        def impl(integrator, law, y, work, inv_mass, lo, hi, v_scale):
+            return verlet_velocity(integrator, law, y, work, inv_mass, lo, hi), 1.0
+        return impl
+    if integrator.instance_class in (RK4, Gear5):
+        def impl(integrator, law, y, work, inv_mass, lo, hi, v_scale):
+            return y[1], v_scale
+        return impl
+    return None
+
+
 def step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
     """:func:`step` with the beads split into ``nblocks`` blocks run in parallel."""
     raise NotImplementedError
@@ -384,7 +428,8 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
         if step_no % stride == 0:
             row = samples[n_samples]
             row[0] = step_no * dt
-            status = observe(law, y[0], y[1], v_scale, mass, lo, active, obs_params, row)
+            status = _observe_state(integrator, law, y, work, inv_mass, mass, lo, active,
+                                    v_scale, obs_params, row)
             n_samples += 1
             if status != 0:
                 break
@@ -392,17 +437,39 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
     return step_no, active, n_samples, status
 
 
+@njit(cache=True, inline="always")
+def _observe_state(integrator, law, y, work, inv_mass, mass, lo, active, v_scale, obs_params,
+                   row):
+    # One bead beyond the last nonzero one: Verlet's velocity there is dt/2 a, nonzero as
+    # soon as its left contact closes (zeros change no other observation).
+    hi = min(y.shape[1], active + 1)
+    vel, scale = velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale)
+    return observe(law, y[0], vel, scale, mass, lo, hi, obs_params, row)
+
+
 @njit(cache=True)
-def observe_now(law, y, mass, lo, hi, v_scale, obs_params, row, flush):
+def observe_now(integrator, law, y, work, inv_mass, mass, lo, active, v_scale, obs_params,
+                row, flush):
     """One observation outside the loop (e.g. at t = 0), under the same FP environment."""
     old = enter_flush_to_zero(flush)
-    status = observe(law, y[0], y[1], v_scale, mass, lo, hi, obs_params, row)
+    status = _observe_state(integrator, law, y, work, inv_mass, mass, lo, active, v_scale,
+                            obs_params, row)
     leave_flush_to_zero(old)
     return status
 
 
-STATE_ROWS = {Verlet: 3, RK4: 2, Gear5: 6}
+@njit(cache=True)
+def velocities_now(integrator, law, y, work, inv_mass, lo, v_scale, flush):
+    """A copy of the velocities of every bead [m/s] (for snapshots)."""
+    old = enter_flush_to_zero(flush)
+    vel, scale = velocity(integrator, law, y, work, inv_mass, lo, y.shape[1], v_scale)
+    out = vel * scale
+    leave_flush_to_zero(old)
+    return out
+
+
+STATE_ROWS = {Verlet: 2, RK4: 2, Gear5: 6}
 WORK_ROWS = {Verlet: 1, RK4: 5, Gear5: 1}
 
 __all__ = ["Verlet", "RK4", "Gear5", "run_segment", "observe_now", "extend_active",
-           "STATE_ROWS", "WORK_ROWS", "N_FIELDS"]
+           "velocities_now", "STATE_ROWS", "WORK_ROWS", "N_FIELDS"]
