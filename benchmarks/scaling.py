@@ -1,6 +1,10 @@
 """Cost against chain length at fixed simulated time, and against simulated time.
 
-Run: python benchmarks/scaling.py [--t-end 1.4e-2] [--integrator gear5]
+Run: python benchmarks/scaling.py [--t-end 1.4e-2] [--integrator gear5] [--repeat 3]
+
+The chain lengths are run in turn (N = 1500, 1e4, 1e5, 1e6, then again), and the median
+of --repeat whole-call times (set-up and result included) is printed with the kernel's
+own time and the bead-steps it computed.
 
 With the front-following window only the beads the disturbance has reached are
 computed, so at fixed simulated time the cost should not grow with N once N exceeds the
@@ -10,6 +14,7 @@ distance the front and its precursor travel; without the window it grows like N.
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 
 import granchain as gc
@@ -26,17 +31,31 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--t-end", type=float, default=1.4e-2)
     ap.add_argument("--integrator", default="gear5")
+    ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
+    ap_repeat = args.repeat
     timed(100, 1e-5, args.integrator)  # compile
-    print(f"cost against N at t_end = {args.t_end:g} s ({args.integrator}, window on)")
-    base = None
-    for n in (1500, 10_000, 100_000, 1_000_000):
-        wall, res = timed(n, args.t_end, args.integrator)
-        base = base or wall
+    print(f"cost against N at t_end = {args.t_end:g} s ({args.integrator}, window on, "
+          f"median of {ap_repeat}, run in turn)")
+    sizes = (1500, 10_000, 100_000, 1_000_000)
+    walls = {n: [] for n in sizes}
+    kernel = {n: [] for n in sizes}
+    last = {}
+    for _ in range(ap_repeat):
+        for n in sizes:
+            wall, res = timed(n, args.t_end, args.integrator)
+            walls[n].append(wall)
+            kernel[n].append(res.diagnostics["run_s"])
+            last[n] = res
+    base = statistics.median(walls[1500])
+    base_k = statistics.median(kernel[1500])
+    for n in sizes:
+        wall, res = statistics.median(walls[n]), last[n]
+        k = statistics.median(kernel[n])
         reach = int(res.data.leading_index[-1])
-        print(f"  N = {n:>9}: {wall:7.2f} s  ({wall / base:5.2f}x N=1500)  front at bead "
-              f"{int(res.data.front_index[-1])}, precursor (1e-6 A) at {reach}, "
-              f"{res.diagnostics['bead_steps']:.3g} bead-steps")
+        print(f"  N = {n:>9}: {wall:7.2f} s ({wall / base:5.3f}x N=1500; kernel {k:6.2f} s, "
+              f"{k / base_k:5.3f}x)  front at bead {int(res.data.front_index[-1])}, "
+              f"precursor (1e-6 A) at {reach}, {res.diagnostics['bead_steps']:.4g} bead-steps")
     print(f"cost against simulated time at N = 1e6 ({args.integrator}, window on)")
     for t_end in (1e-3, 3e-3, 1e-2):
         wall, res = timed(1_000_000, t_end, args.integrator)

@@ -210,3 +210,21 @@ def test_no_tension_law_is_bilinear_law_at_r0_to_the_bit(rng, name):
                              1.0 / DT, np.array([3.0, 1e-2, 1e-6, 1e9]), row, True)
         rows.append(row)
     np.testing.assert_array_equal(rows[0], rows[1])
+
+
+@pytest.mark.parametrize("name", ["verlet", "gear5"])
+def test_resumed_on_two_threads_is_bit_identical_to_one_thread(tmp_path, name):
+    import granchain as gc
+    from granchain.integrate import Simulation
+
+    chain = gc.Chain(n=400)
+    run = gc.Run(t_end=2e-3, integrator=name, snapshots=[1e-3, 2e-3], parallel_min_beads=20)
+    whole = Simulation(chain, run)
+    ckpt = tmp_path / "c.npz"
+    whole.advance(checkpoint=ckpt, checkpoint_every=0.0)  # last checkpoint: mid-run
+    resumed = Simulation.from_checkpoint(ckpt, threads=2)
+    assert 0 < resumed.step_no < run.n_steps
+    resumed.advance()
+    one, two = whole.result().data, resumed.result().data
+    for var in one.data_vars:
+        np.testing.assert_array_equal(one[var].values, two[var].values, err_msg=var)
