@@ -63,9 +63,13 @@ def test_interrupt_writes_a_checkpoint_and_says_how_to_resume(tmp_path, sig):
     out = tmp_path / "run.nc"
     proc = subprocess.Popen(CLI + ["run", *ARGS, "--out", str(out)], stderr=subprocess.PIPE,
                             text=True)
-    time.sleep(2.5)
+    # the header line comes once the kernels are compiled and the run starts: a signal
+    # before that would land in imports or numba's cache loading, not in the run
+    header = proc.stderr.readline()
+    time.sleep(1.0)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
+    err = header + err
     assert proc.returncode == 130, err
     ckpt = tmp_path / "run.nc.checkpoint"
     assert ckpt.exists() and not out.exists()  # no half-written result
