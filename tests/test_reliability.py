@@ -61,8 +61,11 @@ def test_killed_runs_resume_to_the_bit_identical_result(tmp_path):
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupt_writes_a_checkpoint_and_says_how_to_resume(tmp_path, sig):
     out = tmp_path / "run.nc"
+    # SIGINT at its default in the child: a shell starts background jobs with it ignored,
+    # and Python then installs no KeyboardInterrupt handler
     proc = subprocess.Popen(CLI + ["run", *ARGS, "--out", str(out)], stderr=subprocess.PIPE,
-                            text=True)
+                            text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     # the header line comes once the kernels are compiled and the run starts: a signal
     # before that would land in imports or numba's cache loading, not in the run
     header = proc.stderr.readline()
