@@ -228,3 +228,23 @@ def test_resumed_on_two_threads_is_bit_identical_to_one_thread(tmp_path, name):
     one, two = whole.result().data, resumed.result().data
     for var in one.data_vars:
         np.testing.assert_array_equal(one[var].values, two[var].values, err_msg=var)
+
+
+@pytest.mark.parametrize("name", ["verlet", "rk4", "gear5"])
+@pytest.mark.parametrize("r", [0.0, 0.5])
+@pytest.mark.parametrize("moving", [12, 297, 300])  # a shock; up to / at the free end
+def test_initial_state_over_the_moving_beads_is_the_whole_chain_computation(rng, name, r,
+                                                                            moving):
+    import granchain as gc
+
+    chain = gc.Chain(n=300, traction_ratio=r)
+    u0, v0 = np.zeros(300), np.zeros(300)
+    u0[:moving] = rng.normal(scale=1e-4, size=moving)
+    v0[:moving - 2] = rng.normal(scale=1e-2, size=moving - 2)
+    inv_mass = np.full(300, 1.0 / chain.mass)
+    spec = INTEGRATORS[name]
+    y = spec.initial_state(chain, u0, v0, inv_mass, 1, DT)
+    whole = spec._initial_rows(chain.contact, u0, v0, inv_mass, 1, DT)
+    np.testing.assert_array_equal(y, whole)
+    assert steppers.last_nonzero(y) == np.flatnonzero(np.any(whole != 0.0, axis=0))[-1]
+    assert steppers.last_nonzero(np.zeros((2, 5))) == -1

@@ -84,8 +84,20 @@ class IntegratorSpec:
         return 1.0 / dt if self.name == "gear5" else 1.0
 
     def initial_state(self, chain: Chain, u0, v0, inv_mass, lo, dt):
-        """State rows at t = 0 from displacements u0 [m] and velocities v0 [m/s]."""
-        law = chain.contact
+        """State rows at t = 0 from displacements u0 [m] and velocities v0 [m/s].
+
+        Computed over the beads that move and those the rows' few couplings reach from
+        them (the rest is zero), so that a long chain at rest but for a shock costs
+        nothing here; the same bits as over the whole chain.
+        """
+        n = u0.size
+        moving = np.flatnonzero((u0 != 0.0) | (v0 != 0.0))
+        m = min(n, int(moving[-1]) + 1 + _COUPLINGS_REACHED) if moving.size else min(n, lo)
+        y = np.zeros((steppers.STATE_ROWS[self.kernel], n))
+        y[:, :m] = self._initial_rows(chain.contact, u0[:m], v0[:m], inv_mass[:m], lo, dt)
+        return y
+
+    def _initial_rows(self, law, u0, v0, inv_mass, lo, dt):
         a0 = np.zeros_like(u0)
         accelerations(law.kernel_law(), u0, inv_mass, a0, lo, u0.size)
         if self.name == "verlet":
@@ -111,6 +123,12 @@ class IntegratorSpec:
         d5 = jmul(d3)
         derivs = [u0, v0, a0, d3, d4, d5]
         return np.array([dt**q / math.factorial(q) * d for q, d in enumerate(derivs)])
+
+
+# Beads kept beyond the last moving one: u'' and u''' reach one bead further, u'''' and
+# u''''' two, and the cut's last contact must be at rest; 2 is the least that gives the
+# same bits (tested), 4 leaves a margin (zeros cost nothing).
+_COUPLINGS_REACHED = 4
 
 
 INTEGRATORS: dict[str, IntegratorSpec] = {
@@ -252,8 +270,7 @@ class Simulation:
         self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
         self.obs = np.array([0.0, run.front_threshold, run.leading_threshold,
                              run.max_energy_error])
-        moving = np.nonzero(np.any(self.y != 0.0, axis=0))[0]
-        self.active = int(max(moving[-1] + 1 if moving.size else 0, self.lo))
+        self.active = int(max(steppers.last_nonzero(self.y) + 1, self.lo))
         self.step_no, self.n_samples, self.bead_steps = 0, 1, 0
         self.state, self.message = "running", "running"
         self.snap_t, self.snap_u, self.snap_v = [], [], []

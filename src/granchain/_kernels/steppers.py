@@ -313,6 +313,16 @@ def extend_active(y, active):
     return active
 
 
+@njit(cache=True)
+def last_nonzero(y):
+    """Index of the last bead with a nonzero entry in any row of y, -1 if none."""
+    for i in range(y.shape[1] - 1, -1, -1):
+        for r in range(y.shape[0]):
+            if y[r, i] != 0.0:
+                return i
+    return -1
+
+
 def step(integrator, law, y, work, inv_mass, lo, hi):
     """Advance beads [lo, hi) by one time step (compiled only)."""
     raise NotImplementedError
@@ -472,4 +482,4 @@ STATE_ROWS = {Verlet: 2, RK4: 2, Gear5: 6}
 WORK_ROWS = {Verlet: 1, RK4: 5, Gear5: 1}
 
 __all__ = ["Verlet", "RK4", "Gear5", "run_segment", "observe_now", "extend_active",
-           "velocities_now", "STATE_ROWS", "WORK_ROWS", "N_FIELDS"]
+           "last_nonzero", "velocities_now", "STATE_ROWS", "WORK_ROWS", "N_FIELDS"]
