@@ -248,3 +248,11 @@ def test_initial_state_over_the_moving_beads_is_the_whole_chain_computation(rng,
     np.testing.assert_array_equal(y, whole)
     assert steppers.last_nonzero(y) == np.flatnonzero(np.any(whole != 0.0, axis=0))[-1]
     assert steppers.last_nonzero(np.zeros((2, 5))) == -1
+
+
+@given(st.integers(0, 50), st.integers(0, 50))
+def test_aligned_parts_split_a_range_at_an_even_bead(i0, i1):
+    (a0, a1), (b0, b1) = forces.aligned_parts(i0, i1)
+    assert a0 == i0 and a1 == b0 and b1 == i1  # the same beads, in order
+    if i1 > i0:
+        assert a1 - a0 <= 1 and (b0 % 2 == 0 or b0 == i1)

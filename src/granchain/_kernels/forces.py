@@ -6,6 +6,18 @@ from .laws import contact_force
 
 
 @njit(cache=True, inline="always")
+def aligned_parts(i0, i1):
+    """[i0, i1) as ((i0, m), (m, i1)) with m even: a loop over the second part then
+    starts on a 16-byte boundary of each row (numpy's rows are 16-byte aligned when the
+    row length is even), where 2- and 4-wide vector loads and stores do not straddle two
+    16-byte halves; odd starts (the held bead, lo = 1) made the Gear corrector 1.5x slower
+    on Zen 1. The first part is at most one bead. Elementwise loops give the same bits.
+    """
+    m = min(i1, i0 + (i0 & 1))
+    return ((i0, m), (m, i1))
+
+
+@njit(cache=True, inline="always")
 def _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, store, kick):
     # store: acc[i] = a_i; kick: v[i] += kick_dt * a_i (compile-time flags)
     n = u.size
@@ -18,23 +30,24 @@ def _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, store, kick):
     start = max(lo, 1)
     end = min(hi, n - 1)
     if end > start:
-        # loops over slices: numba cannot prove a runtime index range non-negative and
-        # would keep a wraparound branch in the loop, which stops vectorisation
-        mid = u[start:end]
-        right = u[start + 1:end + 1]
-        out = acc[start:end]
-        vel = v[start:end]
-        im = inv_mass[start:end]
         # each contact force once: the right force of bead i is the left force of i+1
         f_left = contact_force(law, u[start - 1] - u[start])
-        for j in range(out.size):
-            f_right = contact_force(law, mid[j] - right[j])
-            aj = (f_left - f_right) * im[j]
-            if store:
-                out[j] = aj
-            if kick:
-                vel[j] += kick_dt * aj
-            f_left = f_right
+        for j0, j1 in aligned_parts(start, end):
+            # loops over slices: numba cannot prove a runtime index range non-negative
+            # and would keep a wraparound branch in the loop, which stops vectorisation
+            mid = u[j0:j1]
+            right = u[j0 + 1:j1 + 1]
+            out = acc[j0:j1]
+            vel = v[j0:j1]
+            im = inv_mass[j0:j1]
+            for j in range(out.size):
+                f_right = contact_force(law, mid[j] - right[j])
+                aj = (f_left - f_right) * im[j]
+                if store:
+                    out[j] = aj
+                if kick:
+                    vel[j] += kick_dt * aj
+                f_left = f_right
     if hi >= n and n - 1 >= start:
         last = contact_force(law, u[n - 2] - u[n - 1]) * inv_mass[n - 1]
         if store:

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit, prange
 from numba.extending import overload
 
-from .forces import accelerations, kick
+from .forces import accelerations, aligned_parts, kick
 from .fpenv import enter_flush_to_zero, leave_flush_to_zero
 from .observe import N_FIELDS, observe
 
@@ -65,15 +65,17 @@ class Gear5(NamedTuple):
 # blocks, one per thread, and runs each pass on the blocks in parallel (a pass reads the
 # neighbours that the previous pass wrote, so passes are separated by a join). The same
 # operations reach every element in both, so the results are the same to the bit.
-# Passes loop over slices (see forces.accelerations: vectorisation).
+# Passes loop over slices (see forces.accelerations: vectorisation), in two parts (see
+# forces.aligned_parts).
 
 
 @njit(cache=True)
 def _verlet_drift(y, dt, i0, i1):
-    u = y[0][i0:i1]
-    w = y[1][i0:i1]
-    for i in range(u.size):
-        u[i] += dt * w[i]
+    for j0, j1 in aligned_parts(i0, i1):
+        u = y[0][j0:j1]
+        w = y[1][j0:j1]
+        for i in range(u.size):
+            u[i] += dt * w[i]
 
 
 @njit(cache=True)
@@ -91,10 +93,11 @@ def verlet_velocity(integrator, law, y, work, inv_mass, lo, hi):
         v[i] = w[i]
     accelerations(law, y[0], inv_mass, v, lo, hi)
     half = 0.5 * integrator.dt
-    vs = v[lo:hi]
-    ws = w[lo:hi]
-    for i in range(vs.size):
-        vs[i] = ws[i] + half * vs[i]
+    for j0, j1 in aligned_parts(lo, hi):
+        vs = v[j0:j1]
+        ws = w[j0:j1]
+        for i in range(vs.size):
+            vs[i] = ws[i] + half * vs[i]
     return v
 
 
@@ -106,32 +109,34 @@ def verlet_velocity(integrator, law, y, work, inv_mass, lo, hi):
 @njit(cache=True)
 def _rk4_stage(y, work, cv, ck, k_row, i0, i1):
     """stage positions = u + cv v + ck k[k_row] (ck = 0: no k term)."""
-    u = y[0][i0:i1]
-    v = y[1][i0:i1]
-    k = work[k_row][i0:i1]
-    us = work[4][i0:i1]
-    if ck == 0.0:
-        for i in range(u.size):
-            us[i] = u[i] + cv * v[i]
-    else:
-        for i in range(u.size):
-            us[i] = u[i] + cv * v[i] + ck * k[i]
+    for j0, j1 in aligned_parts(i0, i1):
+        u = y[0][j0:j1]
+        v = y[1][j0:j1]
+        k = work[k_row][j0:j1]
+        us = work[4][j0:j1]
+        if ck == 0.0:
+            for i in range(u.size):
+                us[i] = u[i] + cv * v[i]
+        else:
+            for i in range(u.size):
+                us[i] = u[i] + cv * v[i] + ck * k[i]
 
 
 @njit(cache=True)
 def _rk4_final(y, work, h, i0, i1):
     h2_6 = h * h / 6.0
     sixth = h / 6.0
-    u = y[0][i0:i1]
-    v = y[1][i0:i1]
-    k1 = work[0][i0:i1]
-    k2 = work[1][i0:i1]
-    k3 = work[2][i0:i1]
-    k4 = work[3][i0:i1]
-    for i in range(u.size):
-        vi = v[i]
-        u[i] += h * vi + h2_6 * (k1[i] + k2[i] + k3[i])
-        v[i] = vi + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+    for j0, j1 in aligned_parts(i0, i1):
+        u = y[0][j0:j1]
+        v = y[1][j0:j1]
+        k1 = work[0][j0:j1]
+        k2 = work[1][j0:j1]
+        k3 = work[2][j0:j1]
+        k4 = work[3][j0:j1]
+        for i in range(u.size):
+            vi = v[i]
+            u[i] += h * vi + h2_6 * (k1[i] + k2[i] + k3[i])
+            v[i] = vi + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
 
 
 @njit(cache=True)
@@ -160,43 +165,45 @@ def rk4_step(integrator, law, y, work, inv_mass, lo, hi):
 @njit(cache=True)
 def _gear5_predict(y, i0, i1):
     # Taylor series, i.e. the Pascal-triangle matrix on scaled derivatives
-    r0 = y[0][i0:i1]
-    r1 = y[1][i0:i1]
-    r2 = y[2][i0:i1]
-    r3 = y[3][i0:i1]
-    r4 = y[4][i0:i1]
-    r5 = y[5][i0:i1]
-    for i in range(r0.size):
-        x5 = r5[i]
-        x4 = r4[i]
-        x3 = r3[i]
-        x2 = r2[i]
-        r0[i] += r1[i] + x2 + x3 + x4 + x5
-        r1[i] += 2.0 * x2 + 3.0 * x3 + 4.0 * x4 + 5.0 * x5
-        r2[i] = x2 + 3.0 * x3 + 6.0 * x4 + 10.0 * x5
-        r3[i] = x3 + 4.0 * x4 + 10.0 * x5
-        r4[i] = x4 + 5.0 * x5
+    for j0, j1 in aligned_parts(i0, i1):
+        r0 = y[0][j0:j1]
+        r1 = y[1][j0:j1]
+        r2 = y[2][j0:j1]
+        r3 = y[3][j0:j1]
+        r4 = y[4][j0:j1]
+        r5 = y[5][j0:j1]
+        for i in range(r0.size):
+            x5 = r5[i]
+            x4 = r4[i]
+            x3 = r3[i]
+            x2 = r2[i]
+            r0[i] += r1[i] + x2 + x3 + x4 + x5
+            r1[i] += 2.0 * x2 + 3.0 * x3 + 4.0 * x4 + 5.0 * x5
+            r2[i] = x2 + 3.0 * x3 + 6.0 * x4 + 10.0 * x5
+            r3[i] = x3 + 4.0 * x4 + 10.0 * x5
+            r4[i] = x4 + 5.0 * x5
 
 
 @njit(cache=True)
 def _gear5_correct(y, work, h2, i0, i1):
     # the mismatch between the force and the predicted r2
     c0, c1, c2, c3, c4, c5 = GEAR5_CORRECTOR
-    r0 = y[0][i0:i1]
-    r1 = y[1][i0:i1]
-    r2 = y[2][i0:i1]
-    r3 = y[3][i0:i1]
-    r4 = y[4][i0:i1]
-    r5 = y[5][i0:i1]
-    a = work[0][i0:i1]
-    for i in range(r0.size):
-        corr = h2 * a[i] - r2[i]
-        r0[i] += c0 * corr
-        r1[i] += c1 * corr
-        r2[i] += c2 * corr
-        r3[i] += c3 * corr
-        r4[i] += c4 * corr
-        r5[i] += c5 * corr
+    for j0, j1 in aligned_parts(i0, i1):
+        r0 = y[0][j0:j1]
+        r1 = y[1][j0:j1]
+        r2 = y[2][j0:j1]
+        r3 = y[3][j0:j1]
+        r4 = y[4][j0:j1]
+        r5 = y[5][j0:j1]
+        a = work[0][j0:j1]
+        for i in range(r0.size):
+            corr = h2 * a[i] - r2[i]
+            r0[i] += c0 * corr
+            r1[i] += c1 * corr
+            r2[i] += c2 * corr
+            r3[i] += c3 * corr
+            r4[i] += c4 * corr
+            r5[i] += c5 * corr
 
 
 @njit(cache=True)
