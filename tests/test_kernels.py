@@ -250,6 +250,7 @@ def test_initial_state_over_the_moving_beads_is_the_whole_chain_computation(rng,
     assert steppers.last_nonzero(np.zeros((2, 5))) == -1
 
 
+@settings(deadline=None)  # the first call compiles
 @given(st.integers(0, 50), st.integers(0, 50))
 def test_aligned_parts_split_a_range_at_an_even_bead(i0, i1):
     (a0, a1), (b0, b1) = forces.aligned_parts(i0, i1)
