@@ -162,16 +162,16 @@ def rk4_step(integrator, law, y, work, inv_mass, lo, hi):
     _rk4_final(y, work, h, lo, hi)
 
 
+@njit(cache=True, inline="always")
+def _gear5_rows(y, i0, i1):
+    return y[0][i0:i1], y[1][i0:i1], y[2][i0:i1], y[3][i0:i1], y[4][i0:i1], y[5][i0:i1]
+
+
 @njit(cache=True)
 def _gear5_predict(y, i0, i1):
     # Taylor series, i.e. the Pascal-triangle matrix on scaled derivatives
     for j0, j1 in aligned_parts(i0, i1):
-        r0 = y[0][j0:j1]
-        r1 = y[1][j0:j1]
-        r2 = y[2][j0:j1]
-        r3 = y[3][j0:j1]
-        r4 = y[4][j0:j1]
-        r5 = y[5][j0:j1]
+        r0, r1, r2, r3, r4, r5 = _gear5_rows(y, j0, j1)
         for i in range(r0.size):
             x5 = r5[i]
             x4 = r4[i]
@@ -189,12 +189,7 @@ def _gear5_correct(y, work, h2, i0, i1):
     # the mismatch between the force and the predicted r2
     c0, c1, c2, c3, c4, c5 = GEAR5_CORRECTOR
     for j0, j1 in aligned_parts(i0, i1):
-        r0 = y[0][j0:j1]
-        r1 = y[1][j0:j1]
-        r2 = y[2][j0:j1]
-        r3 = y[3][j0:j1]
-        r4 = y[4][j0:j1]
-        r5 = y[5][j0:j1]
+        r0, r1, r2, r3, r4, r5 = _gear5_rows(y, j0, j1)
         a = work[0][j0:j1]
         for i in range(r0.size):
             corr = h2 * a[i] - r2[i]
