@@ -257,3 +257,25 @@ def test_aligned_parts_split_a_range_at_an_even_bead(i0, i1):
     assert a0 == i0 and a1 == b0 and b1 == i1  # the same beads, in order
     if i1 > i0:
         assert a1 - a0 <= 1 and (b0 % 2 == 0 or b0 == i1)
+
+
+_finite = st.floats(-1e100, 1e100, allow_nan=False, allow_infinity=False)
+
+
+@settings(deadline=None)  # the first call compiles
+@given(_finite, _finite, _finite)
+def test_fma_rounds_once(a, b, c):
+    from fractions import Fraction
+
+    exact = Fraction(a) * Fraction(b) + Fraction(c)
+    assert _fma(a, b, c) == float(exact)  # the exact value, rounded once
+
+
+def _fma(a, b, c):
+    from numba import njit
+
+    from granchain._kernels.arith import fma
+
+    global _fma
+    _fma = njit(lambda x, y, z: fma(x, y, z))
+    return _fma(a, b, c)

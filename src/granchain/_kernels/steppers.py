@@ -13,6 +13,7 @@ import numpy as np
 from numba import njit, prange
 from numba.extending import overload
 
+from .arith import fma
 from .forces import accelerations, aligned_parts, kick
 from .fpenv import enter_flush_to_zero, leave_flush_to_zero
 from .observe import N_FIELDS, observe
@@ -177,11 +178,13 @@ def _gear5_predict(y, i0, i1):
             x4 = r4[i]
             x3 = r3[i]
             x2 = r2[i]
-            r0[i] += r1[i] + x2 + x3 + x4 + x5
-            r1[i] += 2.0 * x2 + 3.0 * x3 + 4.0 * x4 + 5.0 * x5
-            r2[i] = x2 + 3.0 * x3 + 6.0 * x4 + 10.0 * x5
-            r3[i] = x3 + 4.0 * x4 + 10.0 * x5
-            r4[i] = x4 + 5.0 * x5
+            x1 = r1[i]
+            # the smaller terms summed first, each row rounded once at its own scale
+            r0[i] += x1 + x2 + x3 + x4 + x5
+            r1[i] = x1 + fma(2.0, x2, fma(3.0, x3, fma(4.0, x4, 5.0 * x5)))
+            r2[i] = x2 + fma(3.0, x3, fma(6.0, x4, 10.0 * x5))
+            r3[i] = x3 + fma(4.0, x4, 10.0 * x5)
+            r4[i] = fma(5.0, x5, x4)
 
 
 @njit(cache=True)

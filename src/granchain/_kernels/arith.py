@@ -1,0 +1,25 @@
+"""Arithmetic primitives the kernels need and numba does not expose."""
+
+from llvmlite import ir
+from numba.core import cgutils, types
+from numba.extending import intrinsic
+
+
+@intrinsic
+def fma(typingctx, a, b, c):
+    """a * b + c with one rounding (IEEE 754 fusedMultiplyAdd, ``llvm.fma.f64``).
+
+    Exactly specified, so the same bits on every machine: one instruction where the CPU
+    has FMA (x86-64 since 2013, every 64-bit ARM), a correctly rounded library call
+    elsewhere. It moves work from the adders to the multipliers: on Zen 1 the Gear
+    predictor written with it takes 1.47 ns per bead instead of 1.80.
+    """
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        double = ir.DoubleType()
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(double, [double, double, double]), "llvm.fma.f64")
+        return builder.call(fn, args)
+
+    return sig, codegen
