@@ -179,7 +179,7 @@ def _gear5_predict(y, i0, i1):
             x3 = r3[i]
             x2 = r2[i]
             x1 = r1[i]
-            # the smaller terms summed first, each row rounded once at its own scale
+            # the smaller terms first: each row's one rounding at its own scale comes last
             r0[i] += x1 + x2 + x3 + x4 + x5
             r1[i] = x1 + fma(2.0, x2, fma(3.0, x3, fma(4.0, x4, 5.0 * x5)))
             r2[i] = x2 + fma(3.0, x3, fma(6.0, x4, 10.0 * x5))
