@@ -159,6 +159,14 @@ def test_window_on_and_off_are_bit_identical(name, n, t_end):
         assert on.attrs["diag_bead_steps"] < off.attrs["diag_bead_steps"]
 
 
+def two_equal_states(rng, name):
+    """(kernel, inv_mass, (y, work), (y2, work2)): one random state twice, to step two ways."""
+    kernel = INTEGRATORS[name].kernel
+    y = random_state(rng, steppers.STATE_ROWS[kernel])
+    work = np.zeros((steppers.WORK_ROWS[kernel], N))
+    return kernel, np.full(N, 1.0 / MASS), (y, work), (y.copy(), work.copy())
+
+
 PARALLEL = {"verlet": steppers.verlet_step_parallel, "rk4": steppers.rk4_step_parallel,
             "gear5": steppers.gear5_step_parallel}
 
@@ -167,11 +175,7 @@ PARALLEL = {"verlet": steppers.verlet_step_parallel, "rk4": steppers.rk4_step_pa
 @pytest.mark.parametrize("nblocks", [2, 3, 7])
 def test_parallel_step_is_bit_identical_to_the_serial_step(rng, name, nblocks):
     law = BilinearContact(1e7, 0.3).kernel_law()
-    kernel = INTEGRATORS[name].kernel
-    y = random_state(rng, steppers.STATE_ROWS[kernel])
-    inv_mass = np.full(N, 1.0 / MASS)
-    work = np.zeros((steppers.WORK_ROWS[kernel], N))
-    y2, work2 = y.copy(), work.copy()
+    kernel, inv_mass, (y, work), (y2, work2) = two_equal_states(rng, name)
     for _ in range(3):
         STEPS[name](kernel(DT), law, y, work, inv_mass, 1, 50)
         PARALLEL[name](kernel(DT), law, y2, work2, inv_mass, 1, 50, nblocks, True)
@@ -194,11 +198,7 @@ def test_no_tension_law_is_bilinear_law_at_r0_to_the_bit(rng, name):
     from granchain._kernels.laws import BilinearLaw, NoTensionLaw
 
     assert isinstance(BilinearContact(1e7, 0.0).kernel_law(), NoTensionLaw)
-    kernel = INTEGRATORS[name].kernel
-    y = random_state(rng, steppers.STATE_ROWS[kernel])
-    inv_mass = np.full(N, 1.0 / MASS)
-    work = np.zeros((steppers.WORK_ROWS[kernel], N))
-    y2, work2 = y.copy(), work.copy()
+    kernel, inv_mass, (y, work), (y2, work2) = two_equal_states(rng, name)
     for _ in range(5):
         STEPS[name](kernel(DT), NoTensionLaw(1e7), y, work, inv_mass, 1, N)
         STEPS[name](kernel(DT), BilinearLaw(1e7, 0.0), y2, work2, inv_mass, 1, N)
