@@ -55,9 +55,13 @@ def test_one_step_matches_numpy_twin(rng, name, r, lo, hi):
     y = random_state(rng, steppers.STATE_ROWS[kernel])
     inv_mass = np.full(N, 1.0 / MASS)
     work = np.zeros((steppers.WORK_ROWS[kernel], N))
-    work[-1, :lo] = y[0, :lo]  # rk4: stage positions (other rows are overwritten)
+    steppers.prepare_now(kernel(DT), y.copy(), work, lo, True)  # rk4: a held bead's stages
     expected = TWINS[name](DT, law, y, inv_mass, lo, hi)
     STEPS[name](kernel(DT), law.kernel_law(), y, work, inv_mass, lo, hi)
+    if name == "gear5":
+        expected, corrected = expected
+        # the current state the step keeps: corrected u and r_1 on the advanced beads
+        assert_close(work[1:3, lo:hi], corrected[0:2, lo:hi])
     assert_close(y, expected)
 
 
@@ -102,14 +106,36 @@ def test_gear5_kernel_is_the_amplification_matrix_used_for_its_stability_limit()
     k = 1e7
     omega = np.sqrt(k / MASS)
     dt = 0.3 / omega
-    y = np.zeros((6, 2))
-    y[:, 1] = [1e-4, 2e-5, -3e-5, 1e-6, 4e-7, -2e-8]
-    y[0, 0] = 0.0
-    expected = _gear5_amplification(omega * dt) @ y[:, 1]
-    steppers.gear5_step(steppers.Gear5(dt), BilinearContact(k, 1.0).kernel_law(), y,
-                        np.zeros((1, 2)), np.array([0.0, 1 / MASS]), 1, 2)
-    np.testing.assert_allclose(y[:, 1], expected, rtol=1e-13, atol=1e-22)
+    r = np.zeros((6, 2))
+    r[:, 1] = [1e-4, 2e-5, -3e-5, 1e-6, 4e-7, -2e-8]
+    amplification = _gear5_amplification(omega * dt)
+    work = np.zeros((3, 2))
+    y = r.copy()
+    steppers.prepare_now(steppers.Gear5(dt), y, work, 1, True)
+    np.testing.assert_array_equal(work[1:3], r[0:2])  # the state at t = 0 is kept
+    np.testing.assert_allclose(y[:, 1], steppers.GEAR5_PREDICTOR @ r[:, 1], rtol=1e-15)
+    law = BilinearContact(k, 1.0).kernel_law()
+    inv_mass = np.array([0.0, 1 / MASS])
+    for _ in range(3):  # corrected r' = A r; stored: the prediction P r'
+        r[:, 1] = amplification @ r[:, 1]
+        steppers.gear5_step(steppers.Gear5(dt), law, y, work, inv_mass, 1, 2)
+        np.testing.assert_allclose(work[1:3, 1], r[0:2, 1], rtol=1e-13, atol=1e-22)
+        np.testing.assert_allclose(y[:, 1], steppers.GEAR5_PREDICTOR @ r[:, 1], rtol=1e-13,
+                                   atol=1e-22)
     assert 0.3 < INTEGRATORS["gear5"].stability < 0.6  # far below verlet's 2
+
+
+def test_gear5_predicted_corrector_is_p_times_c_exactly():
+    from fractions import Fraction
+    from math import comb
+
+    exact = [Fraction(3, 16), Fraction(251, 360), 1, Fraction(11, 18), Fraction(1, 6),
+             Fraction(1, 60)]
+    assert steppers.GEAR5_CORRECTOR == tuple(float(c) for c in exact)
+    pc = [sum(comb(j, i) * exact[j] for j in range(6)) for i in range(6)]
+    assert steppers.GEAR5_PREDICTED_CORRECTOR == tuple(float(x) for x in pc)
+    np.testing.assert_allclose(steppers.GEAR5_PREDICTOR @ steppers.GEAR5_CORRECTOR,
+                               steppers.GEAR5_PREDICTED_CORRECTOR, rtol=1e-15)
 
 
 @pytest.mark.parametrize("lo", [0, 1])
@@ -180,6 +206,7 @@ def test_parallel_step_is_bit_identical_to_the_serial_step(rng, name, nblocks):
         STEPS[name](kernel(DT), law, y, work, inv_mass, 1, 50)
         PARALLEL[name](kernel(DT), law, y2, work2, inv_mass, 1, 50, nblocks, True)
     np.testing.assert_array_equal(y, y2)
+    np.testing.assert_array_equal(work, work2)  # gear5: the kept current state too
 
 
 @pytest.mark.parametrize("name", ["verlet", "gear5", "rk4"])
@@ -279,3 +306,18 @@ def _fma(a, b, c):
     global _fma
     _fma = njit(lambda x, y, z: fma(x, y, z))
     return _fma(a, b, c)
+
+
+@pytest.mark.parametrize("name", ["verlet", "rk4", "gear5"])
+def test_what_is_observed_does_not_change_the_trajectory(name):
+    # gear5 writes its corrected state only on observed steps: the stored prediction, and
+    # so every later state, must not depend on which steps those were
+    import granchain as gc
+
+    chain = gc.Chain(n=200)
+    kw = dict(t_end=6e-4, integrator=name, snapshots=[6e-4])
+    dense = gc.simulate(chain, sample_every=1e-8, **kw).data
+    sparse = gc.simulate(chain, sample_every=2e-4, **kw).data
+    np.testing.assert_array_equal(dense.u.values, sparse.u.values)
+    np.testing.assert_array_equal(dense.v.values, sparse.v.values)
+    np.testing.assert_array_equal(dense.energy.values[::20000], sparse.energy.values)

@@ -185,7 +185,7 @@ def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = Fal
 
 
 CHECKPOINT_FORMAT = "granchain-checkpoint"
-CHECKPOINT_VERSION = 2  # 2: Verlet state (u, v - dt/2 a)
+CHECKPOINT_VERSION = 3  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted
 
 
 def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
@@ -265,7 +265,8 @@ class Simulation:
         self.y = np.ascontiguousarray(self.spec.initial_state(chain, u0, v0, self.inv_mass,
                                                               self.lo, dt))
         self.work = np.zeros((steppers.WORK_ROWS[self.spec.kernel], n))
-        self.work[-1, :self.lo] = self.y[0, :self.lo]  # stage positions of a held bead
+        self.integ = self.spec.kernel(float(dt))
+        steppers.prepare_now(self.integ, self.y, self.work, self.lo, run.flush_subnormals)
         self.stride = int(round(run.sample_every / dt))
         self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
         self.obs = np.array([0.0, run.front_threshold, run.leading_threshold,
@@ -318,14 +319,17 @@ class Simulation:
 
     def _record(self, step_no):
         y, dt, nc = self.y, self.run.dt, self.n_contacts
+        if step_no not in self.snap_set and step_no not in self.contact_set:
+            return
+        u = steppers.positions_now(self.integ, y, self.work)
         if step_no in self.snap_set:
-            self.snap_u.append(y[0].copy())
+            self.snap_u.append(u)
             self.snap_v.append(steppers.velocities_now(
                 self.integ, self.law, y, self.work, self.inv_mass, self.lo, self.v_scale,
                 self.run.flush_subnormals))
             self.snap_t.append(step_no * dt)
         if step_no in self.contact_set:
-            self.contacts.append((y[0, :nc] - y[0, 1:nc + 1] > 0).astype(np.int8))
+            self.contacts.append((u[:nc] - u[1:nc + 1] > 0).astype(np.int8))
             self.contact_t.append(step_no * dt)
 
     @property

@@ -62,13 +62,16 @@ def rk4_step(dt, law, y, inv_mass, lo=1, hi=None):
 
 
 def gear5_step(dt, law, y, inv_mass, lo=1, hi=None):
+    """(next predicted rows, corrected rows) from the predicted rows y (steppers.Gear5),
+    in the textbook order: correct, then predict."""
     s = slice(lo, hi)
-    r = y.copy()
-    r[:, s] = GEAR5_PREDICTOR @ y[:, s]
-    a = accelerations(law, r[0], inv_mass, lo, hi)
-    corr = 0.5 * dt * dt * a[s] - r[2, s]
-    r[:, s] += np.asarray(GEAR5_CORRECTOR)[:, None] * corr[None, :]
-    return r
+    a = accelerations(law, y[0], inv_mass, lo, hi)
+    corr = 0.5 * dt * dt * a[s] - y[2, s]
+    corrected = y.copy()
+    corrected[:, s] += np.asarray(GEAR5_CORRECTOR)[:, None] * corr[None, :]
+    predicted = corrected.copy()
+    predicted[:, s] = GEAR5_PREDICTOR @ corrected[:, s]
+    return predicted, corrected
 
 
 def observe(law, u, v, mass, lo, front_threshold, leading_threshold, e0):

@@ -1,12 +1,14 @@
 """Fixed-step integrators for m u'' = F(u): one ``step`` each, and one loop for all.
 
 An integrator is a NamedTuple whose type selects the compiled ``step``; its state is a
-2D array ``y[row, bead]`` (rows listed per integrator below) and ``work`` is scratch
-space the step may overwrite. Beads ``lo <= i < hi`` are advanced; every other bead is
-left untouched, which is how a held bead (lo = 1) and the front-following window
-(hi < N, beyond which the state is exactly zero) are realised.
+2D array ``y[row, bead]`` (rows listed per integrator below) and ``work`` is the step's
+scratch space (where Gear5 also keeps its current state). Beads ``lo <= i < hi`` are
+advanced; every other bead is left untouched, which is how a held bead (lo = 1) and the
+front-following window (hi < N, beyond which the state is exactly zero) are realised.
 """
 
+from fractions import Fraction
+from math import comb
 from typing import NamedTuple
 
 import numpy as np
@@ -18,15 +20,20 @@ from .forces import accelerations, aligned_parts, kick
 from .fpenv import enter_flush_to_zero, leave_flush_to_zero
 from .observe import N_FIELDS, observe
 
-GEAR5_CORRECTOR = (3.0 / 16.0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0)
+_GEAR5_CORRECTOR_EXACT = tuple(Fraction(*c) for c in ((3, 16), (251, 360), (1, 1), (11, 18),
+                                                        (1, 6), (1, 60)))
+GEAR5_CORRECTOR = tuple(float(c) for c in _GEAR5_CORRECTOR_EXACT)
 #: Gear's predictor on the scaled derivatives: r(t+dt) = P r(t), P[i, j] = binomial(j, i)
-#: (written out term by term in _gear5_predict; this matrix is for analysis and tests)
+#: (written out term by term in _gear5_next; this matrix is for analysis and tests)
 GEAR5_PREDICTOR = np.array([[1, 1, 1, 1, 1, 1],
                             [0, 1, 2, 3, 4, 5],
                             [0, 0, 1, 3, 6, 10],
                             [0, 0, 0, 1, 4, 10],
                             [0, 0, 0, 0, 1, 5],
                             [0, 0, 0, 0, 0, 1]], dtype=np.float64)
+#: P C, the correction as it enters the next prediction (from exact fractions, rounded once)
+GEAR5_PREDICTED_CORRECTOR = tuple(
+    float(sum(comb(j, i) * _GEAR5_CORRECTOR_EXACT[j] for j in range(i, 6))) for i in range(6))
 
 
 class Verlet(NamedTuple):
@@ -52,10 +59,17 @@ class RK4(NamedTuple):
 
 
 class Gear5(NamedTuple):
-    """Gear's 5th-order predictor-corrector for second-order equations.
+    """Gear's 5th-order predictor-corrector for second-order equations, stored predicted.
 
-    y rows: the six scaled derivatives r_k = dt^k / k! d^k u/dt^k, k = 0..5 [m].
-    work rows: acceleration at the predicted positions.
+    y rows: the six scaled derivatives r_k = dt^k / k! d^k u/dt^k [m] as predicted for the
+    coming step, p = P r(t_n) (P: GEAR5_PREDICTOR). A step takes the acceleration a at the
+    predicted positions p_0 and the mismatch e = dt^2/2 a - p_2; the corrected state is
+    r(t_{n+1}) = p + C e (C: GEAR5_CORRECTOR) and the next prediction
+    p' = P r(t_{n+1}) = P p + (P C) e, which is what the step computes: the textbook method,
+    algebraically, in one sweep over the rows instead of a predictor and a corrector.
+    work rows: 0 the acceleration at the predicted positions; 1 u(t_n) [m] and 2
+    r_1(t_n) = dt v(t_n) [m], the corrected state, written by the steps that ``keep`` it
+    (observed steps and the last of a segment).
     """
 
     dt: float
@@ -170,45 +184,72 @@ def _gear5_rows(y, i0, i1):
 
 @njit(cache=True)
 def _gear5_predict(y, i0, i1):
-    # Taylor series, i.e. the Pascal-triangle matrix on scaled derivatives
+    # Taylor series, i.e. the Pascal-triangle matrix on scaled derivatives: the first
+    # prediction, from the initial state (each step then predicts the next one itself)
     for j0, j1 in aligned_parts(i0, i1):
         r0, r1, r2, r3, r4, r5 = _gear5_rows(y, j0, j1)
         for i in range(r0.size):
-            x5 = r5[i]
-            x4 = r4[i]
-            x3 = r3[i]
-            x2 = r2[i]
-            x1 = r1[i]
-            # the smaller terms first: each row's one rounding at its own scale comes last
-            r0[i] += x1 + x2 + x3 + x4 + x5
-            r1[i] = x1 + fma(2.0, x2, fma(3.0, x3, fma(4.0, x4, 5.0 * x5)))
-            r2[i] = x2 + fma(3.0, x3, fma(6.0, x4, 10.0 * x5))
-            r3[i] = x3 + fma(4.0, x4, 10.0 * x5)
-            r4[i] = fma(5.0, x5, x4)
+            r0[i], r1[i], r2[i], r3[i], r4[i], r5[i] = _gear5_next(
+                r0[i], r1[i], r2[i], r3[i], r4[i], r5[i], 0.0)
 
 
+@njit(cache=True, inline="always")
+def _gear5_next(x0, x1, x2, x3, x4, x5, e):
+    """P x + (P C) e, one bead: the prediction from x, with the correction e folded in."""
+    p0, p1, p2, p3, p4, p5 = GEAR5_PREDICTED_CORRECTOR
+    # the smaller terms first: each row's last rounding at its own scale
+    return (fma(p0, e, x0 + (x1 + x2 + x3 + x4 + x5)),
+            fma(p1, e, x1 + fma(2.0, x2, fma(3.0, x3, fma(4.0, x4, 5.0 * x5)))),
+            fma(p2, e, x2 + fma(3.0, x3, fma(6.0, x4, 10.0 * x5))),
+            fma(p3, e, x3 + fma(4.0, x4, 10.0 * x5)),
+            fma(p4, e, fma(5.0, x5, x4)),
+            fma(p5, e, x5))
+
+
+# Correct and predict in one sweep. Two functions, not one with a flag: a loop beside
+# the other in one function made the unflagged one 1.25x slower on Zen 1.
 @njit(cache=True)
-def _gear5_correct(y, work, h2, i0, i1):
-    # the mismatch between the force and the predicted r2
-    c0, c1, c2, c3, c4, c5 = GEAR5_CORRECTOR
+def _gear5_advance(y, work, h2, i0, i1):
     for j0, j1 in aligned_parts(i0, i1):
         r0, r1, r2, r3, r4, r5 = _gear5_rows(y, j0, j1)
         a = work[0][j0:j1]
         for i in range(r0.size):
-            corr = h2 * a[i] - r2[i]
-            r0[i] += c0 * corr
-            r1[i] += c1 * corr
-            r2[i] += c2 * corr
-            r3[i] += c3 * corr
-            r4[i] += c4 * corr
-            r5[i] += c5 * corr
+            x2 = r2[i]
+            e = h2 * a[i] - x2  # the mismatch between the force and the predicted r2
+            r0[i], r1[i], r2[i], r3[i], r4[i], r5[i] = _gear5_next(
+                r0[i], r1[i], x2, r3[i], r4[i], r5[i], e)
 
 
 @njit(cache=True)
-def gear5_step(integrator, law, y, work, inv_mass, lo, hi):
-    _gear5_predict(y, lo, hi)
+def _gear5_advance_kept(y, work, h2, i0, i1):
+    # _gear5_advance, also writing the corrected u and r_1 to work rows 1 and 2
+    c0, c1 = GEAR5_CORRECTOR[0], GEAR5_CORRECTOR[1]
+    for j0, j1 in aligned_parts(i0, i1):
+        r0, r1, r2, r3, r4, r5 = _gear5_rows(y, j0, j1)
+        a = work[0][j0:j1]
+        u = work[1][j0:j1]
+        s = work[2][j0:j1]
+        for i in range(r0.size):
+            x0, x1, x2 = r0[i], r1[i], r2[i]
+            e = h2 * a[i] - x2
+            u[i] = x0 + c0 * e
+            s[i] = x1 + c1 * e
+            r0[i], r1[i], r2[i], r3[i], r4[i], r5[i] = _gear5_next(
+                x0, x1, x2, r3[i], r4[i], r5[i], e)
+
+
+@njit(cache=True, inline="always")
+def _gear5_advance_either(y, work, h2, i0, i1, keep):
+    if keep:
+        _gear5_advance_kept(y, work, h2, i0, i1)
+    else:
+        _gear5_advance(y, work, h2, i0, i1)
+
+
+@njit(cache=True)
+def gear5_step(integrator, law, y, work, inv_mass, lo, hi, keep=True):
     accelerations(law, y[0], inv_mass, work[0], lo, hi)
-    _gear5_correct(y, work, 0.5 * integrator.dt * integrator.dt, lo, hi)
+    _gear5_advance_either(y, work, 0.5 * integrator.dt * integrator.dt, lo, hi, keep)
 
 
 @njit(cache=True, inline="always")
@@ -282,12 +323,7 @@ def rk4_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush
 
 
 @njit(cache=True, parallel=True)
-def gear5_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
-    for b in prange(nblocks):
-        i0, i1 = _block(lo, hi, b, nblocks)
-        old = enter_flush_to_zero(flush)
-        _gear5_predict(y, i0, i1)
-        leave_flush_to_zero(old)
+def gear5_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep=True):
     for b in prange(nblocks):
         i0, i1 = _block(lo, hi, b, nblocks)
         old = enter_flush_to_zero(flush)
@@ -297,7 +333,7 @@ def gear5_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flu
     for b in prange(nblocks):
         i0, i1 = _block(lo, hi, b, nblocks)
         old = enter_flush_to_zero(flush)
-        _gear5_correct(y, work, h2, i0, i1)
+        _gear5_advance_either(y, work, h2, i0, i1, keep)
         leave_flush_to_zero(old)
 
 
@@ -328,8 +364,10 @@ def last_nonzero(y):
     return -1
 
 
-def step(integrator, law, y, work, inv_mass, lo, hi):
-    """Advance beads [lo, hi) by one time step (compiled only)."""
+def step(integrator, law, y, work, inv_mass, lo, hi, keep):
+    """Advance beads [lo, hi) by one time step (compiled only); ``keep``: the step is
+    observed or ends a segment, so the current state must be readable afterwards
+    (:func:`positions`, :func:`velocity`)."""
     raise NotImplementedError
 
 
@@ -341,21 +379,72 @@ def reach(integrator):
 # The impls call the step kernels by their global names: numba then emits direct,
 # inlinable calls (a kernel held in a variable would become an indirect call).
 @overload(step)
-def _step(integrator, law, y, work, inv_mass, lo, hi):
+def _step(integrator, law, y, work, inv_mass, lo, hi, keep):
     cls = integrator.instance_class
     if cls is Verlet:
-        def impl(integrator, law, y, work, inv_mass, lo, hi):
+        def impl(integrator, law, y, work, inv_mass, lo, hi, keep):
             verlet_step(integrator, law, y, work, inv_mass, lo, hi)
         return impl
     if cls is RK4:
-        def impl(integrator, law, y, work, inv_mass, lo, hi):
+        def impl(integrator, law, y, work, inv_mass, lo, hi, keep):
             rk4_step(integrator, law, y, work, inv_mass, lo, hi)
         return impl
     if cls is Gear5:
-        def impl(integrator, law, y, work, inv_mass, lo, hi):
-            gear5_step(integrator, law, y, work, inv_mass, lo, hi)
+        def impl(integrator, law, y, work, inv_mass, lo, hi, keep):
+            gear5_step(integrator, law, y, work, inv_mass, lo, hi, keep)
         return impl
     return None
+
+
+def positions(integrator, y, work):
+    """The displacements of every bead [m] at the current time (compiled)."""
+    raise NotImplementedError
+
+
+@overload(positions)
+def _positions(integrator, y, work):
+    if integrator.instance_class is Gear5:
+        return lambda integrator, y, work: work[1]
+    if integrator.instance_class in (Verlet, RK4):
+        return lambda integrator, y, work: y[0]
+    return None
+
+
+def prepare(integrator, y, work, lo):
+    """Turn the initial state rows into the stepping form (compiled)."""
+    raise NotImplementedError
+
+
+@overload(prepare)
+def _prepare(integrator, y, work, lo):
+    if integrator.instance_class is Gear5:
+        def impl(integrator, y, work, lo):
+            # the current state as a kept step leaves it, then the first prediction
+            work[1][:] = y[0]
+            work[2][:] = y[1]
+            _gear5_predict(y, lo, y.shape[1])
+        return impl
+    if integrator.instance_class is RK4:
+        def impl(integrator, y, work, lo):
+            work[4][:lo] = y[0][:lo]  # a held bead's stage positions are its position
+        return impl
+    if integrator.instance_class is Verlet:
+        return lambda integrator, y, work, lo: None
+    return None
+
+
+@njit(cache=True)
+def prepare_now(integrator, y, work, lo, flush):
+    """:func:`prepare`, under the kernels' FP environment (once, before the first step)."""
+    old = enter_flush_to_zero(flush)
+    prepare(integrator, y, work, lo)
+    leave_flush_to_zero(old)
+
+
+@njit(cache=True)
+def positions_now(integrator, y, work):
+    """A copy of the displacements of every bead [m] (for snapshots and contact maps)."""
+    return positions(integrator, y, work).copy()
 
 
 def velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale):
@@ -369,32 +458,37 @@ def _velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale):
         def impl(integrator, law, y, work, inv_mass, lo, hi, v_scale):
             return verlet_velocity(integrator, law, y, work, inv_mass, lo, hi), 1.0
         return impl
-    if integrator.instance_class in (RK4, Gear5):
+    if integrator.instance_class is RK4:
         def impl(integrator, law, y, work, inv_mass, lo, hi, v_scale):
             return y[1], v_scale
+        return impl
+    if integrator.instance_class is Gear5:
+        def impl(integrator, law, y, work, inv_mass, lo, hi, v_scale):
+            return work[2], v_scale
         return impl
     return None
 
 
-def step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+def step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
     """:func:`step` with the beads split into ``nblocks`` blocks run in parallel."""
     raise NotImplementedError
 
 
 @overload(step_parallel)
-def _step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+def _step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
     cls = integrator.instance_class
     if cls is Verlet:
-        def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+        def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
             verlet_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush)
         return impl
     if cls is RK4:
-        def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+        def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
             rk4_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush)
         return impl
     if cls is Gear5:
-        def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
-            gear5_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush)
+        def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
+            gear5_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush,
+                                keep)
         return impl
     return None
 
@@ -432,12 +526,14 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
     margin = reach(integrator)
     step_no = step0
     status = 0
+    last = step0 + n_steps
     for _ in range(n_steps):
         hi = min(n, active + margin) if window else n
+        keep = (step_no + 1) % stride == 0 or step_no + 1 == last
         if nblocks > 1 and hi - lo >= parallel_min:
-            step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush)
+            step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep)
         else:
-            step(integrator, law, y, work, inv_mass, lo, hi)
+            step(integrator, law, y, work, inv_mass, lo, hi, keep)
         step_no += 1
         active = extend_active(y, active)  # tracked in both modes: observations use it
         if step_no % stride == 0:
@@ -459,7 +555,8 @@ def _observe_state(integrator, law, y, work, inv_mass, mass, lo, active, v_scale
     # soon as its left contact closes (zeros change no other observation).
     hi = min(y.shape[1], active + 1)
     vel, scale = velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale)
-    return observe(law, y[0], vel, scale, mass, lo, hi, obs_params, row)
+    return observe(law, positions(integrator, y, work), vel, scale, mass, lo, hi, obs_params,
+                   row)
 
 
 @njit(cache=True)
@@ -484,7 +581,8 @@ def velocities_now(integrator, law, y, work, inv_mass, lo, v_scale, flush):
 
 
 STATE_ROWS = {Verlet: 2, RK4: 2, Gear5: 6}
-WORK_ROWS = {Verlet: 1, RK4: 5, Gear5: 1}
+WORK_ROWS = {Verlet: 1, RK4: 5, Gear5: 3}
 
 __all__ = ["Verlet", "RK4", "Gear5", "run_segment", "observe_now", "extend_active",
-           "last_nonzero", "velocities_now", "STATE_ROWS", "WORK_ROWS", "N_FIELDS"]
+           "last_nonzero", "velocities_now", "positions_now", "prepare_now", "STATE_ROWS",
+           "WORK_ROWS", "N_FIELDS"]

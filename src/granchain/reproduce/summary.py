@@ -195,9 +195,9 @@ def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]
             f"five at dt = 1e-8 s). Against dt: {counts}: the count {trend}. "
             f"{len(peaks)} forward-moving runs above {an.peaks.MIN_FRACTION:g} A are found in "
             "all, most of them in the disordered region nearer the wall, where runs at "
-            "different dt disagree. A one-ulp change of delta0 grows by ~1e4 within 1.5 ms "
-            "in this chain (tests/test_physics.py), so that region is sensitive to every "
-            "rounding: the 'numerical noise' of the paper.")
+            "different dt disagree. A one-ulp change of delta0 grows by 1e5 to 1e6 within "
+            "1.5 ms in this chain (tests/test_physics.py), so that region is sensitive to "
+            "every rounding: the 'numerical noise' of the paper.")
 
     # integrator study: max energy error against dt, and the measured order
     study = {}
