@@ -55,7 +55,7 @@ def test_one_step_matches_numpy_twin(rng, name, r, lo, hi):
     y = random_state(rng, steppers.STATE_ROWS[kernel])
     inv_mass = np.full(N, 1.0 / MASS)
     work = np.zeros((steppers.WORK_ROWS[kernel], N))
-    steppers.prepare_now(kernel(DT), y.copy(), work, lo, True)  # rk4: a held bead's stages
+    steppers.prepare_now(kernel(DT), y.copy(), work, lo, N, True)  # rk4: a held bead's stages
     expected = TWINS[name](DT, law, y, inv_mass, lo, hi)
     STEPS[name](kernel(DT), law.kernel_law(), y, work, inv_mass, lo, hi)
     if name == "gear5":
@@ -111,7 +111,7 @@ def test_gear5_kernel_is_the_amplification_matrix_used_for_its_stability_limit()
     amplification = _gear5_amplification(omega * dt)
     work = np.zeros((3, 2))
     y = r.copy()
-    steppers.prepare_now(steppers.Gear5(dt), y, work, 1, True)
+    steppers.prepare_now(steppers.Gear5(dt), y, work, 1, 2, True)
     np.testing.assert_array_equal(work[1:3], r[0:2])  # the state at t = 0 is kept
     np.testing.assert_allclose(y[:, 1], steppers.GEAR5_PREDICTOR @ r[:, 1], rtol=1e-15)
     law = BilinearContact(k, 1.0).kernel_law()

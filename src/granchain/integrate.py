@@ -266,12 +266,14 @@ class Simulation:
                                                               self.lo, dt))
         self.work = np.zeros((steppers.WORK_ROWS[self.spec.kernel], n))
         self.integ = self.spec.kernel(float(dt))
-        steppers.prepare_now(self.integ, self.y, self.work, self.lo, run.flush_subnormals)
+        moving = int(max(steppers.last_nonzero(self.y) + 1, self.lo))
+        steppers.prepare_now(self.integ, self.y, self.work, self.lo, moving,
+                             run.flush_subnormals)
         self.stride = int(round(run.sample_every / dt))
         self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
         self.obs = np.array([0.0, run.front_threshold, run.leading_threshold,
                              run.max_energy_error])
-        self.active = int(max(steppers.last_nonzero(self.y) + 1, self.lo))
+        self.active = moving
         self.step_no, self.n_samples, self.bead_steps = 0, 1, 0
         self.state, self.message = "running", "running"
         self.snap_t, self.snap_u, self.snap_v = [], [], []

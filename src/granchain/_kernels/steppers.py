@@ -410,34 +410,36 @@ def _positions(integrator, y, work):
     return None
 
 
-def prepare(integrator, y, work, lo):
-    """Turn the initial state rows into the stepping form (compiled)."""
+def prepare(integrator, y, work, lo, hi):
+    """Turn the initial state rows into the stepping form (compiled). Beads >= hi must be
+    at rest (every row zero) and their work rows zero: they are not touched, so that a
+    long chain's untouched memory stays unallocated."""
     raise NotImplementedError
 
 
 @overload(prepare)
-def _prepare(integrator, y, work, lo):
+def _prepare(integrator, y, work, lo, hi):
     if integrator.instance_class is Gear5:
-        def impl(integrator, y, work, lo):
+        def impl(integrator, y, work, lo, hi):
             # the current state as a kept step leaves it, then the first prediction
-            work[1][:] = y[0]
-            work[2][:] = y[1]
-            _gear5_predict(y, lo, y.shape[1])
+            work[1][:hi] = y[0][:hi]
+            work[2][:hi] = y[1][:hi]
+            _gear5_predict(y, lo, hi)
         return impl
     if integrator.instance_class is RK4:
-        def impl(integrator, y, work, lo):
+        def impl(integrator, y, work, lo, hi):
             work[4][:lo] = y[0][:lo]  # a held bead's stage positions are its position
         return impl
     if integrator.instance_class is Verlet:
-        return lambda integrator, y, work, lo: None
+        return lambda integrator, y, work, lo, hi: None
     return None
 
 
 @njit(cache=True)
-def prepare_now(integrator, y, work, lo, flush):
+def prepare_now(integrator, y, work, lo, hi, flush):
     """:func:`prepare`, under the kernels' FP environment (once, before the first step)."""
     old = enter_flush_to_zero(flush)
-    prepare(integrator, y, work, lo)
+    prepare(integrator, y, work, lo, hi)
     leave_flush_to_zero(old)
 
 
