@@ -106,7 +106,7 @@ def test_front_moves_at_the_sound_speed(stiffness):
 def test_subnormal_flushing_is_a_rounding_level_perturbation():
     # Behind the front the no-tension chain amplifies last-bit differences (1e5 to 1e6
     # within 1.5 ms: the largest difference over beads ranges over 1e-14 to 1.2e-13 m for
-    # different one-ulp changes of delta0), so "no change" is judged against a run whose
+    # changes of delta0 by one to four ulps), so "no change" is judged against a run whose
     # delta0 differs by one ulp.
     chain = gc.Chain(n=600)
     kw = dict(t_end=1.5e-3, snapshots=[5e-4, 1e-3, 1.5e-3], integrator="gear5")
