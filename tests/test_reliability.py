@@ -32,9 +32,15 @@ def assert_same_variables(a, b):
         np.testing.assert_array_equal(a[coord].values, b[coord].values, err_msg=coord)
 
 
-def test_killed_runs_resume_to_the_bit_identical_result(tmp_path):
-    ref = tmp_path / "ref.nc"
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    """The result of the CLI run of ARGS, uninterrupted."""
+    ref = tmp_path_factory.mktemp("reference") / "ref.nc"
     assert subprocess.run(CLI + ["run", *ARGS, "--out", str(ref)]).returncode == 0
+    return gc.load(ref).data
+
+
+def test_killed_runs_resume_to_the_bit_identical_result(tmp_path, uninterrupted):
     out, ckpt = tmp_path / "run.nc", tmp_path / "run.ckpt"
     rng = random.Random(7)
     kills = 0
@@ -54,12 +60,12 @@ def test_killed_runs_resume_to_the_bit_identical_result(tmp_path):
             cmd = CLI + ["run", "--resume", str(ckpt), "-q", "--checkpoint-every", "0.2"]
     assert kills == 3
     assert out.exists() and not ckpt.exists()
-    assert_same_variables(gc.load(out).data, gc.load(ref).data)
+    assert_same_variables(gc.load(out).data, uninterrupted)
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_interrupt_writes_a_checkpoint_and_says_how_to_resume(tmp_path, sig):
+def test_interrupt_writes_a_checkpoint_and_says_how_to_resume(tmp_path, sig, uninterrupted):
     out = tmp_path / "run.nc"
     # SIGINT at its default in the child: a shell starts background jobs with it ignored,
     # and Python then installs no KeyboardInterrupt handler
@@ -81,6 +87,37 @@ def test_interrupt_writes_a_checkpoint_and_says_how_to_resume(tmp_path, sig):
                        text=True)
     assert p.returncode == 0, p.stderr
     assert gc.load(out).status == "completed" and not ckpt.exists()
+    assert_same_variables(gc.load(out).data, uninterrupted)
+
+
+def test_a_signal_as_a_segment_returns_leaves_a_consistent_checkpoint(tmp_path, monkeypatch):
+    # Python raises KeyboardInterrupt where the main thread is when the signal arrives,
+    # and during a run that is most often just after a compiled segment returns, before
+    # its step count is recorded: signals must wait for the loop's own check
+    from granchain._kernels import steppers
+
+    chain = gc.Chain(n=300)
+    run = gc.Run(t_end=1e-3, integrator="gear5", snapshots=[5e-4, 1e-3])
+    reference = Simulation(chain, run)
+    reference.advance()
+    sim = Simulation(chain, run)
+    real = steppers.run_segment
+
+    def segment_then_signal(*args):
+        out = real(*args)
+        if out[0] > 0.4 * run.n_steps:
+            os.kill(os.getpid(), signal.SIGINT)
+        return out
+
+    monkeypatch.setattr(steppers, "run_segment", segment_then_signal)
+    assert sim.advance(checkpoint=tmp_path / "c.ckpt") == "interrupted"
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    monkeypatch.undo()
+    resumed = Simulation.from_checkpoint(tmp_path / "c.ckpt")
+    assert 0.4 * run.n_steps < resumed.step_no < run.n_steps
+    assert resumed.n_samples == resumed.step_no // resumed.stride + 1  # state and count agree
+    resumed.advance()
+    assert_same_variables(resumed.result().data, reference.result().data)
 
 
 def test_checkpoint_round_trip_mid_run(tmp_path):

@@ -132,15 +132,9 @@ def run(
                + (f", resumed at t = {sim.step_no * settings.dt:.6g} s" if resume else ""),
                err=True)
 
-    def _terminate(signum, frame):
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, _terminate)
-    try:
-        state = sim.advance(progress=not quiet, checkpoint=checkpoint,
-                            checkpoint_every=checkpoint_every)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    state = sim.advance(progress=not quiet, checkpoint=checkpoint,
+                        checkpoint_every=checkpoint_every,
+                        signals=(signal.SIGINT, signal.SIGTERM))
     if state == "interrupted":
         typer.echo(f"granchain: {sim.message}; checkpoint written to {checkpoint}\n"
                    f"resume with: granchain run --resume {checkpoint}", err=True)

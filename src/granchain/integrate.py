@@ -10,7 +10,9 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -339,41 +341,53 @@ class Simulation:
         return self.state in ("completed", "failed")
 
     def advance(self, *, progress: bool = False, checkpoint=None,
-                checkpoint_every: float = 60.0) -> str:
+                checkpoint_every: float = 60.0,
+                signals: tuple[int, ...] = (signal.SIGINT,)) -> str:
         """Run to the end (or to a fault, or until interrupted); return the state.
 
-        On KeyboardInterrupt (Ctrl-C; the CLI turns SIGTERM into one) the state is
-        "interrupted", a checkpoint is written when ``checkpoint`` is set, and the
-        exception is not re-raised.
+        On KeyboardInterrupt, or one of ``signals`` (Ctrl-C; the CLI adds SIGTERM), the
+        state is "interrupted", a checkpoint is written when ``checkpoint`` is set, and
+        the exception is not re-raised. The signals take effect between two segments
+        (at most ~0.25 s later), where everything recorded agrees with the state.
         """
-        run, n, dt = self.run, self.chain.n, self.run.dt
-        n_total = run.n_steps
         bar = None
         if progress:
             from tqdm import tqdm
 
-            bar = tqdm(total=n_total, initial=self.step_no, unit="step", unit_scale=True,
-                       dynamic_ncols=True, desc=f"{self.spec.name} N={n}", leave=True)
+            bar = tqdm(total=self.run.n_steps, initial=self.step_no, unit="step",
+                       unit_scale=True, dynamic_ncols=True,
+                       desc=f"{self.spec.name} N={self.chain.n}", leave=True)
+        self.state = "running"
+        with _signals_deferred(signals) as received:
+            self._advance_loop(bar, checkpoint, checkpoint_every, received)
+        return self.state
+
+    def _advance_loop(self, bar, checkpoint, checkpoint_every, received):
+        run, n, dt = self.run, self.chain.n, self.run.dt
+        n_total = run.n_steps
         chunk = 1000
         ev = 0
         last_checkpoint = time.perf_counter()
-        self.state = "running"
         try:
             while self.step_no < n_total:
+                if received:
+                    raise KeyboardInterrupt
                 while ev < len(self.events) and self.events[ev] <= self.step_no:
                     ev += 1
                 next_event = self.events[ev] if ev < len(self.events) else n_total
                 target = min(n_total, next_event, self.step_no + chunk)
                 t0 = time.perf_counter()
-                before = self.active
-                step_no, self.active, self.n_samples, status = steppers.run_segment(
+                before, start = self.active, self.step_no
+                # the state and its step count are recorded together (see _signals_deferred)
+                self.step_no, self.active, self.n_samples, status = steppers.run_segment(
                     self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
-                    self.lo, run.window, self.active, self.step_no, target - self.step_no,
+                    self.lo, run.window, self.active, start, target - start,
                     self.stride, self.samples, self.n_samples, self.v_scale, self.obs,
                     run.flush_subnormals, self.nblocks, run.parallel_min_beads)
                 elapsed = time.perf_counter() - t0
                 self.run_s += elapsed
-                done = step_no - self.step_no
+                step_no = self.step_no
+                done = step_no - start
                 self.bead_steps += done * (min(n, (before + self.active) // 2 + 2)
                                            if run.window else n)
                 if elapsed > 0:
@@ -381,7 +395,6 @@ class Simulation:
                 if bar is not None:
                     bar.update(done)
                     bar.set_postfix_str(f"t={step_no * dt:.4g} s", refresh=False)
-                self.step_no = step_no
                 if status != 0:
                     self.state = "failed"
                     self.message = _fault_message(status, self.samples[self.n_samples - 1],
@@ -403,7 +416,6 @@ class Simulation:
         finally:
             if bar is not None:
                 bar.close()
-        return self.state
 
     def result(self) -> Result:
         chain, run, n = self.chain, self.run, self.chain.n
@@ -510,6 +522,34 @@ class Simulation:
         self._setup_schedule()
         self._compile()
         return self
+
+
+@contextmanager
+def _signals_deferred(signals):
+    """While a run advances, ``signals`` only append to the yielded list; the loop raises
+    KeyboardInterrupt itself between segments.
+
+    Python raises KeyboardInterrupt wherever the main thread happens to be, and that is
+    most often just after a compiled segment returns, before its step count is recorded:
+    a checkpoint written then held the new state with the old step count, and resuming
+    from it ran past the end of the sample buffers. Off the main thread (a sweep's worker)
+    no signal can be installed, nor reaches the thread; a signal whose disposition is
+    "ignore" stays ignored.
+    """
+    received: list[int] = []
+    previous = {}
+    try:
+        for sig in signals:
+            try:
+                if signal.getsignal(sig) == signal.SIG_IGN:
+                    continue
+                previous[sig] = signal.signal(sig, lambda signum, frame: received.append(signum))
+            except ValueError:  # not the main thread
+                pass
+        yield received
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, signal.SIG_DFL if old is None else old)
 
 
 def _fault_message(status, row, step_no, y, run) -> str:
