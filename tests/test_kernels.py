@@ -321,3 +321,28 @@ def test_what_is_observed_does_not_change_the_trajectory(name):
     np.testing.assert_array_equal(dense.u.values, sparse.u.values)
     np.testing.assert_array_equal(dense.v.values, sparse.v.values)
     np.testing.assert_array_equal(dense.energy.values[::20000], sparse.energy.values)
+
+
+def test_kernels_are_cached_under_a_digest_of_all_their_sources(tmp_path):
+    # numba checks only the defining file's timestamp; a change in a file a kernel
+    # inlines (observe.py into steppers.run_segment) must still compile afresh
+    import os
+    import shutil
+    from pathlib import Path
+
+    import granchain._kernels as kernels
+
+    source = Path(kernels.__file__).parent
+    copy = tmp_path / "_kernels"
+    copy.mkdir()
+    for path in source.glob("*.py"):
+        shutil.copy(path, copy / path.name)
+    def digest(folder=None):
+        return os.path.basename(kernels.kernel_cache_dir(folder))
+
+    assert digest(copy) == digest()
+    with open(copy / "observe.py", "a") as fh:
+        fh.write("# an edit\n")
+    assert digest(copy) != digest()
+    cache_path = steppers.run_segment._cache._cache_path
+    assert cache_path.startswith(kernels.kernel_cache_dir())

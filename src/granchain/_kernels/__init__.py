@@ -3,4 +3,39 @@
 Kernels take arrays and scalars (and small NamedTuple descriptors that select a
 specialisation at compile time); they do no I/O and allocate nothing in their loops.
 Each kernel has a plain-numpy twin in :mod:`granchain.reference`, used as its test oracle.
+
+numba's on-disk cache checks only the timestamp of the file that defines a function, not
+of the files whose functions it inlines: after an edit of ``observe.py`` the cached
+``steppers.run_segment`` still ran the old observation (and a changed signature can crash
+it). The kernels are therefore cached in a directory named after a digest of all of
+this package's source files, so that any change to any of them compiles afresh.
 """
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+
+
+def kernel_cache_dir(source: Path | None = None) -> str:
+    """The numba cache directory for this exact kernel source (``source``: the folder of
+    the kernel files, this package's by default), below NUMBA_CACHE_DIR if the user set
+    one, else in the package's __pycache__."""
+    here = Path(__file__).parent if source is None else Path(source)
+    digest = hashlib.sha256()
+    for path in sorted(here.glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    base = numba.config.CACHE_DIR or str(here / "__pycache__")
+    return os.path.join(base, f"granchain-kernels-{digest.hexdigest()[:16]}")
+
+
+# numba picks a function's cache directory when it is decorated; the setting is restored
+# at once, so other packages' caches stay where their users expect them. Where the
+# directory cannot be written, numba falls back to its usual places.
+_user_cache_dir = numba.config.CACHE_DIR
+numba.config.CACHE_DIR = kernel_cache_dir()
+try:
+    from . import arith, forces, fpenv, laws, observe, steppers  # noqa: F401
+finally:
+    numba.config.CACHE_DIR = _user_cache_dir
