@@ -155,6 +155,60 @@ def test_observation_matches_numpy_twin(rng, lo):
         assert row[col] == pytest.approx(expected[name], rel=1e-13), name
 
 
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(2, 1100), hi_fraction=st.floats(0.0, 1.0), lo=st.sampled_from([0, 1]),
+       ties=st.integers(0, 3), seed=st.integers(0, 2**32 - 1), sign=st.sampled_from([1, -1]))
+def test_observation_matches_numpy_twin_across_blocks(n, hi_fraction, lo, ties, seed, sign):
+    # the kernel finds the fastest and the leading bead through maxima of blocks of beads:
+    # maxima tied across blocks, edges of blocks and of the range, no front at all
+    from granchain._kernels.observe import _BLOCK
+
+    assert 4 * _BLOCK <= 1100  # several blocks are drawn
+    rng = np.random.default_rng(seed)
+    law = BilinearContact(1e7, 0.2)
+    hi = min(n, lo + 1 + int(hi_fraction * (n - lo)))
+    v = sign * np.abs(rng.normal(size=n)) * np.exp(-rng.uniform(0, 40, size=n))
+    v[rng.integers(0, n, size=n // 3)] *= -1.0
+    if ties and hi > lo:
+        v[rng.integers(lo, hi, size=ties)] = v[lo:hi].max()
+    u = np.cumsum(rng.normal(scale=1e-6, size=n))
+    u[hi:], v[hi:] = 0.0, 0.0  # the kernel is told that beads >= hi are at rest
+    mass = np.full(n, MASS)
+    params = np.array([3.0, 1e-2, 1e-6, 1e9])
+    row = np.zeros(N_FIELDS)
+    steppers.observe_now(steppers.RK4(DT), law.kernel_law(), np.array([u, v]),
+                         np.zeros((5, n)), 1.0 / mass, mass, lo, hi - 1, 1.0, params, row, True)
+    expected = reference.observe(law, u, v, mass, lo, 1e-2, 1e-6, 3.0)
+    for col, name in enumerate(FIELDS[1:], start=1):
+        if name in ("front_index", "front_width", "leading_index"):
+            assert row[col] == expected[name], name
+        else:
+            assert row[col] == pytest.approx(expected[name], rel=1e-13, nan_ok=True), name
+
+
+@pytest.mark.parametrize("lo", [0, 1])
+@pytest.mark.parametrize("front", [250, 255, 256, 257, 258])
+@pytest.mark.parametrize("lead", [1, 2, 4, 255, 256, 257, 300])
+@pytest.mark.parametrize("tie", [False, True])
+def test_fastest_and_leading_bead_at_the_edges_of_blocks(lo, front, lead, tie):
+    # the blocks of observe._BLOCK = 256 beads start at lo + 256 b; one fast bead (the
+    # front, width 1) and a slower one (or, with tie, one as fast) beyond it, on either
+    # side of an edge of a block
+    n = 600
+    v = np.zeros(n)
+    v[front] = 1.0
+    v[front + lead] = 1.0 if tie else 2e-6  # 2e-6: above the leading threshold, 1e-6 A
+    row = np.zeros(N_FIELDS)
+    law = BilinearContact(1e7, 0.0)
+    mass = np.full(n, MASS)
+    steppers.observe_now(steppers.RK4(DT), law.kernel_law(), np.array([np.zeros(n), v]),
+                         np.zeros((5, n)), 1.0 / mass, mass, lo, n - 1, 1.0,
+                         np.array([1.0, 1e-2, 1e-6, 1e9]), row, True)
+    expected = reference.observe(law, np.zeros(n), v, mass, lo, 1e-2, 1e-6, 1.0)
+    assert row[FIELDS.index("front_index")] == expected["front_index"] == front
+    assert row[FIELDS.index("leading_index")] == expected["leading_index"] == front + lead
+
+
 @settings(max_examples=200, deadline=None)
 @given(delta=st.floats(-1e-2, 1e-2), r=st.floats(0, 1), k=st.floats(1e3, 1e10))
 def test_contact_law_is_repulsive_monotone_and_its_energy_is_the_integral(delta, r, k):

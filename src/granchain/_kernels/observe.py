@@ -7,8 +7,10 @@ velocity, i_max, and the contiguous run of beads around it whose velocity exceed
 
 import math
 
+import numpy as np
 from numba import njit
 
+from .arith import maxnum
 from .laws import contact_energy
 
 FIELDS = ("t", "energy", "energy_error", "front_amplitude", "front_index", "front_width",
@@ -41,12 +43,53 @@ def _energies(law, u, v_raw, v_scale, mass, hi):
     return 0.5 * kinetic, potential
 
 
-@njit(cache=True, fastmath=_REDUCE)
-def _largest(x, lo, hi):
-    best = -math.inf
-    for i in range(lo, hi):
-        best = max(best, x[i])
-    return best
+# Maxima may also skip NaNs (maxnum; and assume none): a NaN velocity makes the kinetic
+# energy NaN, and the observation then reports NOT_FINITE whatever the maxima say.
+_MAXIMA = _REDUCE | {"nnan"}
+_BLOCK = 256
+
+
+@njit(cache=True, fastmath=_MAXIMA)
+def _block_maxima(x, lo, hi, largest, largest_abs):
+    """Per block b of _BLOCK beads from lo: largest[b] = max x, largest_abs[b] = max |x|."""
+    for b in range(largest.size):
+        i0 = lo + b * _BLOCK
+        i1 = min(hi, i0 + _BLOCK)
+        xs = x[i0:i1]
+        top = -math.inf
+        top_abs = 0.0
+        for i in range(xs.size):
+            top = maxnum(top, xs[i])
+            top_abs = maxnum(top_abs, abs(xs[i]))
+        largest[b] = top
+        largest_abs[b] = top_abs
+
+
+@njit(cache=True)
+def _first_equal(x, value, largest, lo, hi):
+    """The first i in [lo, hi) with x[i] == value, -1 if none (largest: block maxima)."""
+    for b in range(largest.size):
+        if largest[b] == value:
+            for i in range(lo + b * _BLOCK, min(hi, lo + (b + 1) * _BLOCK)):
+                if x[i] == value:
+                    return i
+    return -1
+
+
+@njit(cache=True)
+def _last_above(x, scale, level, largest_abs, lo, start, hi):
+    """The last i in [start, hi) with |x[i] * scale| > level, -1 if none (scale > 0;
+    largest_abs: the block maxima of |x| from lo). |x| scale and |x scale| are the same
+    number, and rounding keeps the order of products, so a block's maximum decides."""
+    for b in range(largest_abs.size - 1, -1, -1):
+        i0 = lo + b * _BLOCK
+        if i0 + _BLOCK <= start:
+            break
+        if largest_abs[b] * scale > level:
+            for i in range(min(hi, i0 + _BLOCK) - 1, max(i0, start) - 1, -1):
+                if abs(x[i] * scale) > level:
+                    return i
+    return -1
 
 
 @njit(cache=True)
@@ -59,14 +102,16 @@ def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out):
     n = u.size
     kinetic, potential = _energies(law, u, v_raw, v_scale, mass, hi)
     lo = max(lo, 0)
-    # the fastest bead: its (scaled) velocity by a vectorised max, then the first bead
-    # that has it; v_scale > 0 preserves the order
-    top = _largest(v_raw, lo, hi)
-    i_max = -1
-    for i in range(lo, hi):
-        if v_raw[i] == top:
-            i_max = i
-            break
+    # the fastest bead: the largest (scaled) velocity from vectorised block maxima, then
+    # the first bead that has it; v_scale > 0 preserves the order
+    blocks = max(0, (hi - lo + _BLOCK - 1) // _BLOCK)
+    largest = np.empty(blocks)
+    largest_abs = np.empty(blocks)
+    _block_maxima(v_raw, lo, hi, largest, largest_abs)
+    top = -math.inf
+    for b in range(blocks):
+        top = max(top, largest[b])
+    i_max = _first_equal(v_raw, top, largest, lo, hi)
     amplitude = top * v_scale
     energy = kinetic + potential
     e0 = params[E0]
@@ -101,11 +146,8 @@ def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out):
         for j in range(max(left - 1, 0), min(right + 1, n - 1)):
             front_potential += contact_energy(law, u[j] - u[j + 1])
         lead_level = params[LEADING_THRESHOLD] * amplitude
-        leading = right
-        for i in range(hi - 1, right, -1):
-            if abs(v_raw[i] * v_scale) > lead_level:
-                leading = i
-                break
+        leading = max(right, _last_above(v_raw, v_scale, lead_level, largest_abs, lo,
+                                         right + 1, hi))
         out[3] = amplitude
         out[4] = i_max
         out[5] = right - left + 1
