@@ -110,8 +110,14 @@ def test_a_signal_as_a_segment_returns_leaves_a_consistent_checkpoint(tmp_path, 
         return out
 
     monkeypatch.setattr(steppers, "run_segment", segment_then_signal)
-    assert sim.advance(checkpoint=tmp_path / "c.ckpt") == "interrupted"
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    # Python's own Ctrl-C handler, also where the suite runs as a background job (which
+    # starts with SIGINT ignored, and an ignored signal stays ignored)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        assert sim.advance(checkpoint=tmp_path / "c.ckpt") == "interrupted"
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    finally:
+        signal.signal(signal.SIGINT, previous)
     monkeypatch.undo()
     resumed = Simulation.from_checkpoint(tmp_path / "c.ckpt")
     assert 0.4 * run.n_steps < resumed.step_no < run.n_steps
@@ -280,3 +286,23 @@ def test_a_full_disk_gives_a_clear_error_and_keeps_the_previous_file(tmp_path, m
     assert "No space left on device" in result.output
     assert out.read_bytes() == before  # the previous complete file is intact
     assert [p.name for p in tmp_path.iterdir()] == ["x.nc"]  # no temporary left
+
+
+def test_an_ignored_signal_stays_ignored(monkeypatch):
+    # a run started as a background job (SIGINT ignored) is not stopped by a SIGINT
+    from granchain._kernels import steppers
+
+    sim = Simulation(gc.Chain(n=100), gc.Run(t_end=2e-4, integrator="verlet"))
+    real = steppers.run_segment
+
+    def segment_then_signal(*args):
+        os.kill(os.getpid(), signal.SIGINT)
+        return real(*args)
+
+    monkeypatch.setattr(steppers, "run_segment", segment_then_signal)
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        assert sim.advance() == "completed"
+        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, previous)
