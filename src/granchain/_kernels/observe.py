@@ -93,8 +93,15 @@ def _last_above(x, scale, level, largest_abs, lo, start, hi):
 
 
 @njit(cache=True)
-def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out):
+def observe_scratch(n):
+    """Scratch space for :func:`observe` on a chain of n beads (allocated once per loop)."""
+    return np.empty((2, n // _BLOCK + 1))
+
+
+@njit(cache=True)
+def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out, scratch):
     """Fill out[1:] for the state (u, v = v_raw * v_scale); beads >= hi are at rest.
+    ``scratch``: from :func:`observe_scratch`.
 
     Returns OK, NOT_FINITE (energy is NaN or inf) or ENERGY_DRIFT (relative energy error
     above params[MAX_ENERGY_ERROR]).
@@ -105,8 +112,8 @@ def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out):
     # the fastest bead: the largest (scaled) velocity from vectorised block maxima, then
     # the first bead that has it; v_scale > 0 preserves the order
     blocks = max(0, (hi - lo + _BLOCK - 1) // _BLOCK)
-    largest = np.empty(blocks)
-    largest_abs = np.empty(blocks)
+    largest = scratch[0, :blocks]
+    largest_abs = scratch[1, :blocks]
     _block_maxima(v_raw, lo, hi, largest, largest_abs)
     top = -math.inf
     for b in range(blocks):

@@ -18,7 +18,7 @@ from numba.extending import overload
 from .arith import fma
 from .forces import accelerations, aligned_parts, kick
 from .fpenv import enter_flush_to_zero, leave_flush_to_zero
-from .observe import N_FIELDS, observe
+from .observe import N_FIELDS, observe, observe_scratch
 
 _GEAR5_CORRECTOR_EXACT = tuple(Fraction(*c) for c in ((3, 16), (251, 360), (1, 1), (11, 18),
                                                         (1, 6), (1, 60)))
@@ -529,6 +529,7 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
     step_no = step0
     status = 0
     last = step0 + n_steps
+    scratch = observe_scratch(n)
     for _ in range(n_steps):
         hi = min(n, active + margin) if window else n
         keep = (step_no + 1) % stride == 0 or step_no + 1 == last
@@ -542,7 +543,7 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
             row = samples[n_samples]
             row[0] = step_no * dt
             status = _observe_state(integrator, law, y, work, inv_mass, mass, lo, active,
-                                    v_scale, obs_params, row)
+                                    v_scale, obs_params, row, scratch)
             n_samples += 1
             if status != 0:
                 break
@@ -552,13 +553,13 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
 
 @njit(cache=True, inline="always")
 def _observe_state(integrator, law, y, work, inv_mass, mass, lo, active, v_scale, obs_params,
-                   row):
+                   row, scratch):
     # One bead beyond the last nonzero one: Verlet's velocity there is dt/2 a, nonzero as
     # soon as its left contact closes (zeros change no other observation).
     hi = min(y.shape[1], active + 1)
     vel, scale = velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale)
     return observe(law, positions(integrator, y, work), vel, scale, mass, lo, hi, obs_params,
-                   row)
+                   row, scratch)
 
 
 @njit(cache=True)
@@ -567,7 +568,7 @@ def observe_now(integrator, law, y, work, inv_mass, mass, lo, active, v_scale, o
     """One observation outside the loop (e.g. at t = 0), under the same FP environment."""
     old = enter_flush_to_zero(flush)
     status = _observe_state(integrator, law, y, work, inv_mass, mass, lo, active, v_scale,
-                            obs_params, row)
+                            obs_params, row, observe_scratch(y.shape[1]))
     leave_flush_to_zero(old)
     return status
 
