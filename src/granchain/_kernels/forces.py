@@ -56,7 +56,9 @@ def _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, store, kick):
             v[n - 1] += kick_dt * last
 
 
-@njit(cache=True)
+# Inlined into their callers: a call costs ~35 ns per step in argument passing and
+# reference counts of the array views (measured at N = 10; rk4 makes four a step).
+@njit(cache=True, inline="always")
 def accelerations(law, u, inv_mass, acc, lo, hi):
     """acc[i] = (F(u[i-1]-u[i]) - F(u[i]-u[i+1])) / m_i for lo <= i < hi [m/s^2].
 
@@ -66,7 +68,7 @@ def accelerations(law, u, inv_mass, acc, lo, hi):
     _assemble(law, u, inv_mass, acc, acc, 0.0, lo, hi, True, False)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def kick(law, u, inv_mass, v, kick_dt, lo, hi):
     """v[i] += kick_dt * a_i for lo <= i < hi, the accelerations of :func:`accelerations`
     used without being stored (Verlet's kick) [m/s]."""
