@@ -5,6 +5,19 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 
+def _double_intrinsic(llvm_name, arity):
+    """(signature, codegen) calling the LLVM intrinsic ``llvm_name`` on float64s."""
+    sig = types.float64(*([types.float64] * arity))
+
+    def codegen(context, builder, signature, args):
+        double = ir.DoubleType()
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(double, [double] * arity), llvm_name)
+        return builder.call(fn, args)
+
+    return sig, codegen
+
+
 @intrinsic
 def fma(typingctx, a, b, c):
     """a * b + c with one rounding (IEEE 754 fusedMultiplyAdd, ``llvm.fma.f64``).
@@ -14,15 +27,7 @@ def fma(typingctx, a, b, c):
     elsewhere. It moves work from the adders to the multipliers: on Zen 1 the Gear
     predictor written with it takes 1.47 ns per bead instead of 1.80.
     """
-    sig = types.float64(types.float64, types.float64, types.float64)
-
-    def codegen(context, builder, signature, args):
-        double = ir.DoubleType()
-        fn = cgutils.get_or_insert_function(
-            builder.module, ir.FunctionType(double, [double, double, double]), "llvm.fma.f64")
-        return builder.call(fn, args)
-
-    return sig, codegen
+    return _double_intrinsic("llvm.fma.f64", 3)
 
 
 @intrinsic
@@ -32,12 +37,4 @@ def maxnum(typingctx, a, b):
     Python's ``max`` compiles to a compare and a select, which LLVM does not turn into a
     vector reduction; this does (3.5x faster block maxima on Zen 1).
     """
-    sig = types.float64(types.float64, types.float64)
-
-    def codegen(context, builder, signature, args):
-        double = ir.DoubleType()
-        fn = cgutils.get_or_insert_function(
-            builder.module, ir.FunctionType(double, [double, double]), "llvm.maxnum.f64")
-        return builder.call(fn, args)
-
-    return sig, codegen
+    return _double_intrinsic("llvm.maxnum.f64", 2)
