@@ -57,11 +57,15 @@ def test_one_step_matches_numpy_twin(rng, name, r, lo, hi):
     work = np.zeros((steppers.WORK_ROWS[kernel], N))
     steppers.prepare_now(kernel(DT), y.copy(), work, lo, N, True)  # rk4: a held bead's stages
     expected = TWINS[name](DT, law, y, inv_mass, lo, hi)
+    if name == "gear5":
+        # the twin steps the predicted Nordsieck vector, the kernel its differences
+        y = steppers.GEAR5_DIFFERENCES @ y
     STEPS[name](kernel(DT), law.kernel_law(), y, work, inv_mass, lo, hi)
     if name == "gear5":
         expected, corrected = expected
         # the current state the step keeps: corrected u and r_1 on the advanced beads
         assert_close(work[1:3, lo:hi], corrected[0:2, lo:hi])
+        y = steppers.GEAR5_FROM_DIFFERENCES @ y
     assert_close(y, expected)
 
 
@@ -111,31 +115,46 @@ def test_gear5_kernel_is_the_amplification_matrix_used_for_its_stability_limit()
     amplification = _gear5_amplification(omega * dt)
     work = np.zeros((3, 2))
     y = r.copy()
+    to_differences = steppers.GEAR5_DIFFERENCES @ steppers.GEAR5_PREDICTOR
     steppers.prepare_now(steppers.Gear5(dt), y, work, 1, 2, True)
     np.testing.assert_array_equal(work[1:3], r[0:2])  # the state at t = 0 is kept
-    np.testing.assert_allclose(y[:, 1], steppers.GEAR5_PREDICTOR @ r[:, 1], rtol=1e-15)
+    np.testing.assert_allclose(y[:, 1], to_differences @ r[:, 1], rtol=1e-15)
     law = BilinearContact(k, 1.0).kernel_law()
     inv_mass = np.array([0.0, 1 / MASS])
-    for _ in range(3):  # corrected r' = A r; stored: the prediction P r'
+    for _ in range(3):  # corrected r' = A r; stored: the prediction P r' in differences
         r[:, 1] = amplification @ r[:, 1]
         steppers.gear5_step(steppers.Gear5(dt), law, y, work, inv_mass, 1, 2)
         np.testing.assert_allclose(work[1:3, 1], r[0:2, 1], rtol=1e-13, atol=1e-22)
-        np.testing.assert_allclose(y[:, 1], steppers.GEAR5_PREDICTOR @ r[:, 1], rtol=1e-13,
+        np.testing.assert_allclose(y[:, 1], to_differences @ r[:, 1], rtol=1e-13,
                                    atol=1e-22)
     assert 0.3 < INTEGRATORS["gear5"].stability < 0.6  # far below verlet's 2
 
 
-def test_gear5_predicted_corrector_is_p_times_c_exactly():
+def test_gear5_difference_form_constants_are_exact():
     from fractions import Fraction
     from math import comb
 
     exact = [Fraction(3, 16), Fraction(251, 360), 1, Fraction(11, 18), Fraction(1, 6),
              Fraction(1, 60)]
     assert steppers.GEAR5_CORRECTOR == tuple(float(c) for c in exact)
-    pc = [sum(comb(j, i) * exact[j] for j in range(6)) for i in range(6)]
-    assert steppers.GEAR5_PREDICTED_CORRECTOR == tuple(float(x) for x in pc)
-    np.testing.assert_allclose(steppers.GEAR5_PREDICTOR @ steppers.GEAR5_CORRECTOR,
-                               steppers.GEAR5_PREDICTED_CORRECTOR, rtol=1e-15)
+    # T from its definition: the backward differences of q(s) = sum_k r_k s^k at s = 0
+    t = [[sum((-1) ** i * comb(j, i) * (-i) ** k for i in range(j + 1)) for k in range(6)]
+         for j in range(6)]
+    np.testing.assert_array_equal(steppers.GEAR5_DIFFERENCES, np.array(t, dtype=float))
+    np.testing.assert_allclose(steppers.GEAR5_FROM_DIFFERENCES @ steppers.GEAR5_DIFFERENCES,
+                               np.eye(6), atol=1e-14)
+    # in differences the predictor is the running sum Q (exact: small integers)
+    q = steppers.GEAR5_DIFFERENCES @ steppers.GEAR5_PREDICTOR @ np.linalg.inv(
+        steppers.GEAR5_DIFFERENCES)
+    np.testing.assert_allclose(q, np.triu(np.ones((6, 6))), atol=1e-12)
+    # G = Q T C, rounded once from exact fractions
+    tc = [sum(t[j][m] * exact[m] for m in range(6)) for j in range(6)]
+    g = [sum(tc[k] for k in range(j, 6)) for j in range(6)]
+    assert steppers.GEAR5_DIFFERENCE_CORRECTOR == tuple(float(x) for x in g)
+    assert g == [Fraction(643, 240), Fraction(299, 120), Fraction(7, 3), Fraction(13, 6), 2, 2]
+    inverse = np.linalg.inv(np.array(t, dtype=float))
+    np.testing.assert_allclose(steppers.GEAR5_R1_WEIGHTS, inverse[1], atol=1e-15)
+    np.testing.assert_allclose(steppers.GEAR5_R2_WEIGHTS, inverse[2], atol=1e-15)
 
 
 @pytest.mark.parametrize("lo", [0, 1])

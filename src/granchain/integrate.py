@@ -187,7 +187,8 @@ def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = Fal
 
 
 CHECKPOINT_FORMAT = "granchain-checkpoint"
-CHECKPOINT_VERSION = 3  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted
+CHECKPOINT_VERSION = 4  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
+#                          4: Gear5 prediction in backward differences
 
 
 def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
@@ -328,13 +329,18 @@ class Simulation:
         u = steppers.positions_now(self.integ, y, self.work)
         if step_no in self.snap_set:
             self.snap_u.append(u)
-            self.snap_v.append(steppers.velocities_now(
-                self.integ, self.law, y, self.work, self.inv_mass, self.lo, self.v_scale,
-                self.run.flush_subnormals))
+            self.snap_v.append(self._velocities())
             self.snap_t.append(step_no * dt)
         if step_no in self.contact_set:
             self.contacts.append((u[:nc] - u[1:nc + 1] > 0).astype(np.int8))
             self.contact_t.append(step_no * dt)
+
+    def _velocities(self):
+        """The velocities of every bead [m/s] (valid after a kept step: an observed one
+        or the end of a segment)."""
+        return steppers.velocities_now(self.integ, self.law, self.y, self.work,
+                                       self.inv_mass, self.lo, self.v_scale,
+                                       self.run.flush_subnormals)
 
     @property
     def finished(self) -> bool:
@@ -398,7 +404,7 @@ class Simulation:
                 if status != 0:
                     self.state = "failed"
                     self.message = _fault_message(status, self.samples[self.n_samples - 1],
-                                                  step_no, self.y, run)
+                                                  step_no, self.y, self._velocities(), run)
                     break
                 self._record(step_no)
                 if checkpoint is not None and time.perf_counter() - last_checkpoint \
@@ -552,14 +558,14 @@ def _signals_deferred(signals):
             signal.signal(sig, signal.SIG_DFL if old is None else old)
 
 
-def _fault_message(status, row, step_no, y, run) -> str:
+def _fault_message(status, row, step_no, y, v, run) -> str:
     t = step_no * run.dt
     bad = np.nonzero(~np.isfinite(y).all(axis=0))[0]
     where = f", first at bead {bad[0]}" if bad.size else ""
     if status == 1:
         return (f"non-finite state at t = {t:.6g} s (step {step_no}){where}: the run is "
                 f"unstable; try a smaller dt (now {run.dt:g} s)")
-    bead = int(np.argmax(np.abs(y[1])))
+    bead = int(np.argmax(np.abs(v)))
     return (f"relative energy error {row[2]:.3g} exceeds max_energy_error = "
             f"{run.max_energy_error:g} at t = {t:.6g} s (step {step_no}), fastest bead "
             f"{bead}; try a smaller dt (now {run.dt:g} s) or another integrator")

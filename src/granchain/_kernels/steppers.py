@@ -24,16 +24,47 @@ _GEAR5_CORRECTOR_EXACT = tuple(Fraction(*c) for c in ((3, 16), (251, 360), (1, 1
                                                         (1, 6), (1, 60)))
 GEAR5_CORRECTOR = tuple(float(c) for c in _GEAR5_CORRECTOR_EXACT)
 #: Gear's predictor on the scaled derivatives: r(t+dt) = P r(t), P[i, j] = binomial(j, i)
-#: (written out term by term in _gear5_next; this matrix is for analysis and tests)
-GEAR5_PREDICTOR = np.array([[1, 1, 1, 1, 1, 1],
-                            [0, 1, 2, 3, 4, 5],
-                            [0, 0, 1, 3, 6, 10],
-                            [0, 0, 0, 1, 4, 10],
-                            [0, 0, 0, 0, 1, 5],
-                            [0, 0, 0, 0, 0, 1]], dtype=np.float64)
-#: P C, the correction as it enters the next prediction (from exact fractions, rounded once)
-GEAR5_PREDICTED_CORRECTOR = tuple(
-    float(sum(comb(j, i) * _GEAR5_CORRECTOR_EXACT[j] for j in range(i, 6))) for i in range(6))
+#: (for analysis and tests; the kernel predicts in backward differences, see Gear5)
+GEAR5_PREDICTOR = np.array([[comb(j, i) for j in range(6)] for i in range(6)],
+                           dtype=np.float64)
+#: T: the backward differences d_j = nabla^j q(t) of the quintic q(t + s dt) =
+#: sum_k r_k s^k from its scaled derivatives r, d = T r: T[j, k] = sum_i (-1)^i C(j, i) (-i)^k
+_GEAR5_DIFFERENCES_EXACT = tuple(
+    tuple(sum((-1) ** i * comb(j, i) * Fraction(-i) ** k for i in range(j + 1))
+          for k in range(6)) for j in range(6))
+
+
+def _exact_inverse(matrix):
+    """Inverse of a square matrix of Fractions (Gauss-Jordan, exact)."""
+    n = len(matrix)
+    rows = [list(row) + [Fraction(int(i == j)) for j in range(n)]
+            for i, row in enumerate(matrix)]
+    for c in range(n):
+        pivot = next(r for r in range(c, n) if rows[r][c] != 0)
+        rows[c], rows[pivot] = rows[pivot], rows[c]
+        rows[c] = [x / rows[c][c] for x in rows[c]]
+        for r in range(n):
+            if r != c and rows[r][c] != 0:
+                f = rows[r][c]
+                rows[r] = [a - f * b for a, b in zip(rows[r], rows[c], strict=True)]
+    return tuple(tuple(row[n:]) for row in rows)
+
+
+_GEAR5_FROM_DIFFERENCES_EXACT = _exact_inverse(_GEAR5_DIFFERENCES_EXACT)
+#: T and its inverse (exact integers and fractions, as float64 arrays)
+GEAR5_DIFFERENCES = np.array(_GEAR5_DIFFERENCES_EXACT, dtype=np.float64)
+GEAR5_FROM_DIFFERENCES = np.array([[float(x) for x in row]
+                                   for row in _GEAR5_FROM_DIFFERENCES_EXACT])
+#: r_1 and r_2 from the differences: rows 1 and 2 of T^-1 (r_2's first two entries are 0)
+GEAR5_R1_WEIGHTS = tuple(float(x) for x in _GEAR5_FROM_DIFFERENCES_EXACT[1])
+GEAR5_R2_WEIGHTS = tuple(float(x) for x in _GEAR5_FROM_DIFFERENCES_EXACT[2])
+assert GEAR5_R2_WEIGHTS[:4] == (0.0, 0.0, 0.5, 0.5)  # as _gear5_mismatch writes them
+#: G = Q T C with Q[j, k] = 1 for k >= j (T P T^-1: a quintic's differences one step on):
+#: the correction as it enters the next prediction in differences (exact, rounded once)
+_GEAR5_DIFFERENCE_CORRECTOR_EXACT = tuple(
+    sum(_GEAR5_DIFFERENCES_EXACT[k][m] * _GEAR5_CORRECTOR_EXACT[m]
+        for k in range(j, 6) for m in range(6)) for j in range(6))
+GEAR5_DIFFERENCE_CORRECTOR = tuple(float(g) for g in _GEAR5_DIFFERENCE_CORRECTOR_EXACT)
 
 
 class Verlet(NamedTuple):
@@ -59,14 +90,23 @@ class RK4(NamedTuple):
 
 
 class Gear5(NamedTuple):
-    """Gear's 5th-order predictor-corrector for second-order equations, stored predicted.
+    """Gear's 5th-order predictor-corrector for second-order equations, in backward
+    differences.
 
-    y rows: the six scaled derivatives r_k = dt^k / k! d^k u/dt^k [m] as predicted for the
-    coming step, p = P r(t_n) (P: GEAR5_PREDICTOR). A step takes the acceleration a at the
-    predicted positions p_0 and the mismatch e = dt^2/2 a - p_2; the corrected state is
-    r(t_{n+1}) = p + C e (C: GEAR5_CORRECTOR) and the next prediction
-    p' = P r(t_{n+1}) = P p + (P C) e, which is what the step computes: the textbook method,
-    algebraically, in one sweep over the rows instead of a predictor and a corrector.
+    The method (Gear 1971; Allen & Tildesley): the state is the six scaled derivatives
+    r_k = dt^k / k! d^k u/dt^k [m] (the Nordsieck vector). Each step predicts p = P r(t_n)
+    (P: GEAR5_PREDICTOR, the Taylor series), takes the acceleration a at the predicted
+    positions p_0 and the mismatch e = dt^2/2 a - p_2, and corrects:
+    r(t_{n+1}) = p + C e (C: GEAR5_CORRECTOR).
+
+    Stored form. y rows: the prediction for the coming step as the backward differences
+    q_j = nabla^j of the predicted quintic at t_{n+1}, q = T p [m] (T: GEAR5_DIFFERENCES,
+    an exact integer matrix; q_0 = p_0, the predicted positions). In differences the
+    predictor is a running sum, T P T^-1 = Q with Q[j, k] = 1 for k >= j, so a step is
+    p_2 = (T^-1 q)_2, e as above, and the next prediction q' = Q q + (Q T C) e: 16
+    floating-point operations per bead where the Nordsieck form takes 26 (the sweep is
+    1.15x faster on Zen 1, where it is then bound by its six stores). It is the textbook
+    method, algebraically (a change of basis); the bits differ at rounding level.
     work rows: 0 the acceleration at the predicted positions; 1 u(t_n) [m] and 2
     r_1(t_n) = dt v(t_n) [m], the corrected state, written by the steps that ``keep`` it
     (observed steps and the last of a segment).
@@ -182,28 +222,44 @@ def _gear5_rows(y, i0, i1):
     return y[0][i0:i1], y[1][i0:i1], y[2][i0:i1], y[3][i0:i1], y[4][i0:i1], y[5][i0:i1]
 
 
+#: the set-up: the differences of the first prediction from the initial scaled
+#: derivatives, q = T P r (integers: exact in float64)
+_GEAR5_START = GEAR5_DIFFERENCES @ GEAR5_PREDICTOR
+
+
 @njit(cache=True)
-def _gear5_predict(y, i0, i1):
-    # Taylor series, i.e. the Pascal-triangle matrix on scaled derivatives: the first
-    # prediction, from the initial state (each step then predicts the next one itself)
-    for j0, j1 in aligned_parts(i0, i1):
-        r0, r1, r2, r3, r4, r5 = _gear5_rows(y, j0, j1)
-        for i in range(r0.size):
-            r0[i], r1[i], r2[i], r3[i], r4[i], r5[i] = _gear5_next(
-                r0[i], r1[i], r2[i], r3[i], r4[i], r5[i], 0.0)
+def _gear5_start(y, i0, i1):
+    start = _GEAR5_START
+    r = np.empty(6)
+    for i in range(i0, i1):
+        for k in range(6):
+            r[k] = y[k, i]
+        for j in range(6):
+            q = 0.0
+            for k in range(5, -1, -1):  # the smaller terms first
+                q += start[j, k] * r[k]
+            y[j, i] = q
+
+
+@njit(cache=True, inline="always")
+def _gear5_mismatch(h2, a, x2, x3, x4, x5):
+    """e = dt^2/2 a - p_2, with p_2 = (T^-1 q)_2 from the differences."""
+    _, _, _, _, w4, w5 = GEAR5_R2_WEIGHTS
+    # w2 = w3 = 1/2: one addition for a multiply-add (8 % faster on Zen 1: its adders idle)
+    predicted_r2 = fma(0.5, x2 + x3, fma(w4, x4, w5 * x5))
+    return fma(h2, a, -predicted_r2)
 
 
 @njit(cache=True, inline="always")
 def _gear5_next(x0, x1, x2, x3, x4, x5, e):
-    """P x + (P C) e, one bead: the prediction from x, with the correction e folded in."""
-    p0, p1, p2, p3, p4, p5 = GEAR5_PREDICTED_CORRECTOR
-    # the smaller terms first: each row's last rounding at its own scale
-    return (fma(p0, e, x0 + (x1 + x2 + x3 + x4 + x5)),
-            fma(p1, e, x1 + fma(2.0, x2, fma(3.0, x3, fma(4.0, x4, 5.0 * x5)))),
-            fma(p2, e, x2 + fma(3.0, x3, fma(6.0, x4, 10.0 * x5))),
-            fma(p3, e, x3 + fma(4.0, x4, 10.0 * x5)),
-            fma(p4, e, fma(5.0, x5, x4)),
-            fma(p5, e, x5))
+    """Q x + (Q T C) e, one bead: the next prediction from x, with the correction e."""
+    g0, g1, g2, g3, g4, g5 = GEAR5_DIFFERENCE_CORRECTOR
+    s4 = x4 + x5
+    s3 = x3 + s4
+    s2 = x2 + s3
+    s1 = x1 + s2
+    return (fma(g0, e, x0 + s1), fma(g1, e, s1), fma(g2, e, s2), fma(g3, e, s3),
+            fma(g4, e, s4), fma(g5, e, x5))
 
 
 # Correct and predict in one sweep. Two functions, not one with a flag: a loop beside
@@ -211,31 +267,33 @@ def _gear5_next(x0, x1, x2, x3, x4, x5, e):
 @njit(cache=True)
 def _gear5_advance(y, work, h2, i0, i1):
     for j0, j1 in aligned_parts(i0, i1):
-        r0, r1, r2, r3, r4, r5 = _gear5_rows(y, j0, j1)
+        q0, q1, q2, q3, q4, q5 = _gear5_rows(y, j0, j1)
         a = work[0][j0:j1]
-        for i in range(r0.size):
-            x2 = r2[i]
-            e = h2 * a[i] - x2  # the mismatch between the force and the predicted r2
-            r0[i], r1[i], r2[i], r3[i], r4[i], r5[i] = _gear5_next(
-                r0[i], r1[i], x2, r3[i], r4[i], r5[i], e)
+        for i in range(q0.size):
+            x2, x3, x4, x5 = q2[i], q3[i], q4[i], q5[i]
+            e = _gear5_mismatch(h2, a[i], x2, x3, x4, x5)
+            q0[i], q1[i], q2[i], q3[i], q4[i], q5[i] = _gear5_next(
+                q0[i], q1[i], x2, x3, x4, x5, e)
 
 
 @njit(cache=True)
 def _gear5_advance_kept(y, work, h2, i0, i1):
-    # _gear5_advance, also writing the corrected u and r_1 to work rows 1 and 2
+    # _gear5_advance, also writing the corrected u = p_0 + C_0 e and
+    # r_1 = (T^-1 q)_1 + C_1 e to work rows 1 and 2
     c0, c1 = GEAR5_CORRECTOR[0], GEAR5_CORRECTOR[1]
+    _, _, w2, w3, w4, w5 = GEAR5_R1_WEIGHTS
     for j0, j1 in aligned_parts(i0, i1):
-        r0, r1, r2, r3, r4, r5 = _gear5_rows(y, j0, j1)
+        q0, q1, q2, q3, q4, q5 = _gear5_rows(y, j0, j1)
         a = work[0][j0:j1]
         u = work[1][j0:j1]
         s = work[2][j0:j1]
-        for i in range(r0.size):
-            x0, x1, x2 = r0[i], r1[i], r2[i]
-            e = h2 * a[i] - x2
-            u[i] = x0 + c0 * e
-            s[i] = x1 + c1 * e
-            r0[i], r1[i], r2[i], r3[i], r4[i], r5[i] = _gear5_next(
-                x0, x1, x2, r3[i], r4[i], r5[i], e)
+        for i in range(q0.size):
+            x0, x1, x2, x3, x4, x5 = q0[i], q1[i], q2[i], q3[i], q4[i], q5[i]
+            e = _gear5_mismatch(h2, a[i], x2, x3, x4, x5)
+            u[i] = fma(c0, e, x0)
+            s[i] = fma(c1, e, x1 + fma(w2, x2, fma(w3, x3, fma(w4, x4, w5 * x5))))
+            q0[i], q1[i], q2[i], q3[i], q4[i], q5[i] = _gear5_next(
+                x0, x1, x2, x3, x4, x5, e)
 
 
 @njit(cache=True, inline="always")
@@ -424,7 +482,7 @@ def _prepare(integrator, y, work, lo, hi):
             # the current state as a kept step leaves it, then the first prediction
             work[1][:hi] = y[0][:hi]
             work[2][:hi] = y[1][:hi]
-            _gear5_predict(y, lo, hi)
+            _gear5_start(y, lo, hi)
         return impl
     if integrator.instance_class is RK4:
         def impl(integrator, y, work, lo, hi):
