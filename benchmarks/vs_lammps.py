@@ -11,7 +11,8 @@ Run: python benchmarks/vs_lammps.py [--steps 100000] [--repeat 3] [--end-to-end]
    (diagnostics run_s), with the front-following window off so every bead is computed,
    the ratio LAMMPS / granchain per pair, and the whole-process times.
 3. --end-to-end: the paper's main run (gear5, dt = 1e-8 s, to 1.4e-2 s, with its
-   observations) against LAMMPS's Verlet over the same simulated time.
+   observations, default configuration) against LAMMPS's Verlet over the same simulated
+   time; granchain's time with the window's exact edge (window_tolerance = 0) beside it.
 
 If `lmp` is missing the script says how to install it and times granchain alone.
 """
@@ -198,10 +199,14 @@ def main():
     if args.end_to_end:
         steps = int(round(1.4e-2 / DT))
         t0 = time.perf_counter()
+        gc.simulate(gc.Chain(), integrator="gear5", window_tolerance=0.0)
+        ours_exact = time.perf_counter() - t0
+        t0 = time.perf_counter()
         res = gc.simulate(gc.Chain(), integrator="gear5")
         ours = time.perf_counter() - t0
         line = (f"\nend to end, paper's main run (gear5, observations every 1e-7 s, to "
-                f"1.4e-2 s): granchain {ours:.1f} s (kernel {res.diagnostics['run_s']:.1f} s)")
+                f"1.4e-2 s): granchain {ours:.1f} s (kernel {res.diagnostics['run_s']:.1f} s; "
+                f"with the window's exact edge {ours_exact:.1f} s)")
         if lmp is not None:
             lam = run_lammps(lmp, steps)
             line += (f"; LAMMPS verlet {lam['wall_s']:.1f} s (loop {lam['loop_s']:.1f} s): "

@@ -244,18 +244,35 @@ def test_contact_law_is_repulsive_monotone_and_its_energy_is_the_integral(delta,
 
 @pytest.mark.parametrize("name", ["verlet", "rk4", "gear5"])
 @pytest.mark.parametrize("n,t_end", [(400, 2e-3), (60, 1.5e-3)])  # front inside / at the end
-def test_window_on_and_off_are_bit_identical(name, n, t_end):
+def test_exact_window_on_and_off_are_bit_identical(name, n, t_end):
     import granchain as gc
 
     chain = gc.Chain(n=n)
     kw = dict(t_end=t_end, integrator=name, snapshots=[t_end / 2, t_end],
               record_contacts=True, contacts_every=1e-5, contacts_first=50)
-    on = gc.simulate(chain, window=True, **kw).data
+    on = gc.simulate(chain, window=True, window_tolerance=0.0, **kw).data
     off = gc.simulate(chain, window=False, **kw).data
     for var in on.data_vars:
         np.testing.assert_array_equal(on[var].values, off[var].values, err_msg=var)
-    if n == 400:  # the window really skipped beads
+    if n == 400:  # the window really skipped beads, and the tolerance skips more
         assert on.attrs["diag_bead_steps"] < off.attrs["diag_bead_steps"]
+        cut = gc.simulate(chain, **kw).data
+        assert cut.attrs["diag_bead_steps"] < 0.7 * on.attrs["diag_bead_steps"]
+
+
+def test_extend_active_with_a_threshold_looks_at_the_displacements_in_the_margin():
+    y = np.zeros((2, 10))
+    y[0, :4] = 1.0
+    y[1, 4] = 5.0  # a velocity: not a displacement
+    assert steppers.extend_active(y, 2) == 5  # exact: any nonzero entry
+    assert steppers.extend_active(y, 2, 0.5, 2) == 4
+    y[0, 4:6] = [1e-3, 0.7]  # bead 4 below the threshold, bead 5 above it
+    assert steppers.extend_active(y, 4, 0.5, 2) == 6
+    assert steppers.extend_active(y, 4, 0.5, 1) == 4  # bead 5 is beyond the margin
+    y[0, 6:] = 1.0  # the search goes on from each new edge
+    assert steppers.extend_active(y, 4, 0.5, 2) == 10
+    y[0, 7] = np.nan  # a NaN does not extend the window (the observation reports it)
+    assert steppers.extend_active(y, 7, 0.5, 1) == 7
 
 
 def two_equal_states(rng, name):

@@ -122,3 +122,44 @@ def test_subnormal_flushing_is_a_rounding_level_perturbation():
     by_one_ulp = np.abs(nudged.u.values - ieee.u.values).max()
     assert 0 < by_one_ulp < 1e-9 * chain.delta0
     assert by_flush <= 10 * by_one_ulp
+
+
+@pytest.mark.parametrize("r", [0.0, 1.0])
+def test_window_tolerance_is_a_rounding_level_perturbation(r):
+    # The default window leaves out beads displaced by less than 1e-20 delta0. Judged as
+    # the flushing above, against runs whose delta0 differs by one ulp either way (here
+    # 1e-15 and 2e-14 m for r = 0; for r = 1, which is not chaotic, a few 1e-18 m).
+    chain = gc.Chain(n=600, traction_ratio=r)
+    kw = dict(t_end=1.5e-3, snapshots=[5e-4, 1e-3, 1.5e-3], integrator="gear5")
+    every_bead = gc.simulate(chain, window=False, **kw).data
+    cut = gc.simulate(chain, **kw)
+    assert cut.run.window_tolerance == 1e-20
+    assert cut.diagnostics["window_threshold_m"] == 1e-20 * chain.delta0
+    by_one_ulp = max(
+        np.abs(gc.simulate(gc.Chain(n=600, traction_ratio=r,
+                                    delta0=chain.delta0 * (1 + s * 2.0**-52)),
+                           window=False, **kw).data.u.values - every_bead.u.values).max()
+        for s in (1, -1))
+    by_cut = np.abs(cut.data.u.values - every_bead.u.values).max()
+    assert 0 < by_one_ulp < 1e-9 * chain.delta0
+    assert by_cut <= 10 * by_one_ulp
+    # the front, ahead of the chaos, moves by rounding only
+    np.testing.assert_array_equal(cut.data.front_index.values, every_bead.front_index.values)
+    np.testing.assert_allclose(cut.data.front_amplitude.values,
+                               every_bead.front_amplitude.values, rtol=1e-13)
+
+
+def test_a_coarse_window_tolerance_is_seen_above_rounding():
+    # the test above can fail: a cut at 1e-12 delta0 (not allowed by Run) moves the chain
+    # behind the front by ~1e-12 m, 100 times a one-ulp change of delta0
+    from granchain.config import Run
+    from granchain.integrate import run_simulation
+
+    chain = gc.Chain(n=600)
+    kw = dict(t_end=1.5e-3, snapshots=[1.5e-3], integrator="gear5")
+    every_bead = gc.simulate(chain, window=False, **kw).data
+    coarse = run_simulation(chain, Run(**kw).model_copy(update={"window_tolerance": 1e-12}))
+    nudged = gc.simulate(gc.Chain(n=600, delta0=chain.delta0 * (1 - 2.0**-52)), window=False,
+                         **kw).data
+    by_one_ulp = np.abs(nudged.u.values - every_bead.u.values).max()
+    assert np.abs(coarse.data.u.values - every_bead.u.values).max() > 10 * by_one_ulp

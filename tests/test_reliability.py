@@ -240,7 +240,8 @@ BAD_VALUES = st.sampled_from([
     "run.t_end=-1", "run.integrator='euler'", "run.snapshots=[-1.0]", "run.snapshots=5",
     "run.sample_every=1.5e-8", "run.sample_every=1e-9", "run.front_threshold=2",
     "run.max_energy_error=0", "run.contacts_first=0", "runn.dt=1", "chain=3", "x",
-    "run.window='maybe'",
+    "run.window='maybe'", "run.window_tolerance=-1e-20", "run.window_tolerance=1e-6",
+    "run.window_tolerance=nan",
 ])
 
 

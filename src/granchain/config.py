@@ -174,6 +174,11 @@ class Run(_Section):
                                   "0 < value < 1", gt=0, lt=1)
     window: bool = _f(True, "compute only the beads the disturbance has reached",
                       "true or false")
+    window_tolerance: float = _f(
+        1e-20, "the window's edge: beads join it once their displacement exceeds this "
+        "fraction of the excitation's scale (max |u0| + max |v0| / omega_max); 0: once any "
+        "of their state is nonzero, which gives the same bits as window = false",
+        "0 <= value <= 1e-16", ge=0, le=1e-16)
     flush_subnormals: bool = _f(True, "flush numbers below 2.2e-308 to zero in kernels",
                                 "true or false")
     max_energy_error: float = _f(1e-3, "stop when the relative energy error exceeds this",

@@ -158,7 +158,7 @@ def simulate(chain: Chain | None = None, *, initial: tuple[Any, Any] | None = No
             ``dt`` [s], ``integrator`` ("verlet", "rk4", "gear5"), ``snapshots`` [s],
             ``sample_every`` [s], ``record_contacts``, ``contacts_every`` [s],
             ``contacts_first``, ``front_threshold``, ``leading_threshold``, ``window``,
-            ``flush_subnormals``, ``max_energy_error``.
+            ``window_tolerance``, ``flush_subnormals``, ``max_energy_error``.
 
     Example:
         >>> import granchain as gc
@@ -265,6 +265,7 @@ class Simulation:
                                   "[m/s] must be finite")
             if self.lo == 1:
                 v0[0] = 0.0
+        self.window_threshold = _window_threshold(chain, run, u0, v0)
         self.y = np.ascontiguousarray(self.spec.initial_state(chain, u0, v0, self.inv_mass,
                                                               self.lo, dt))
         self.work = np.zeros((steppers.WORK_ROWS[self.spec.kernel], n))
@@ -319,7 +320,7 @@ class Simulation:
                              self.lo, self.run.window, self.active, self.step_no, 0,
                              self.stride, scratch, 0, self.v_scale, self.obs,
                              self.run.flush_subnormals, self.nblocks,
-                             self.run.parallel_min_beads)
+                             self.run.parallel_min_beads, self.window_threshold)
         self.compile_s += time.perf_counter() - t0
 
     def _record(self, step_no):
@@ -389,7 +390,8 @@ class Simulation:
                     self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
                     self.lo, run.window, self.active, start, target - start,
                     self.stride, self.samples, self.n_samples, self.v_scale, self.obs,
-                    run.flush_subnormals, self.nblocks, run.parallel_min_beads)
+                    run.flush_subnormals, self.nblocks, run.parallel_min_beads,
+                    self.window_threshold)
                 elapsed = time.perf_counter() - t0
                 self.run_s += elapsed
                 step_no = self.step_no
@@ -431,6 +433,7 @@ class Simulation:
             "run_s": self.run_s,
             "wall_time_s": self.compile_s + self.run_s,
             "bead_steps": int(self.bead_steps) if run.window else n * self.step_no,
+            "window_threshold_m": self.window_threshold,
             "dt_stability_limit": min(2.0, self.spec.stability) / chain.omega_max,
             "granchain_version": __version__,
         }
@@ -454,6 +457,7 @@ class Simulation:
                 "granchain_version": __version__,
                 "config": Config(chain=self.chain, run=self.run).as_dict(),
                 "step": self.step_no, "active": self.active, "n_samples": self.n_samples,
+                "window_threshold": self.window_threshold,
                 "bead_steps": int(self.bead_steps), "run_s": self.run_s,
                 "compile_s": self.compile_s, "out": getattr(self, "out", None)}
         n = self.chain.n
@@ -516,6 +520,7 @@ class Simulation:
         self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
         self.samples[:meta["n_samples"]] = arrays["samples"]
         self.step_no, self.active = int(meta["step"]), int(meta["active"])
+        self.window_threshold = float(meta["window_threshold"])
         self.n_samples, self.bead_steps = int(meta["n_samples"]), int(meta["bead_steps"])
         self.run_s, self.compile_s = float(meta["run_s"]), float(meta["compile_s"])
         self.state, self.message = "interrupted", "resumed"
@@ -556,6 +561,16 @@ def _signals_deferred(signals):
     finally:
         for sig, old in previous.items():
             signal.signal(sig, signal.SIG_DFL if old is None else old)
+
+
+def _window_threshold(chain: Chain, run: Run, u0, v0) -> float:
+    """The displacement [m] beyond which a bead joins the front-following window:
+    run.window_tolerance times the excitation's scale max |u0| + max |v0| / omega_max
+    (a velocity v0 displaces a bead by about v0 / omega); 0 (exact) without a window."""
+    if not run.window:
+        return 0.0
+    scale = float(np.abs(u0).max() + np.abs(v0).max() / chain.omega_max)
+    return run.window_tolerance * scale
 
 
 def _fault_message(status, row, step_no, y, v, run) -> str:

@@ -396,9 +396,25 @@ def gear5_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flu
 
 
 @njit(cache=True)
-def extend_active(y, active):
-    """Smallest index >= active beyond which every row of y is exactly zero."""
+def extend_active(y, active, threshold=0.0, margin=1):
+    """One past the last bead of the disturbance, from ``active`` on.
+
+    threshold = 0: the smallest index >= active beyond which every row of y is exactly
+    zero. threshold > 0 [m]: one past the last bead whose displacement |y[0]| exceeds it,
+    looked for among the ``margin`` beads from ``active`` (those a step computes beyond
+    it): beads beyond are then treated as at rest, an approximation (see
+    Run.window_tolerance).
+    """
     n = y.shape[1]
+    if threshold > 0.0:
+        u = y[0]
+        while True:
+            j = min(n, active + margin) - 1
+            while j >= active and not abs(u[j]) > threshold:
+                j -= 1
+            if j < active:
+                return active
+            active = j + 1
     rows = y.shape[0]
     while active < n:
         nonzero = False
@@ -567,14 +583,15 @@ def _reach(integrator):
 @njit(cache=True)
 def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, step0, n_steps,
                 stride, samples, n_samples, v_scale, obs_params, flush, nblocks=1,
-                parallel_min=1 << 62):
+                parallel_min=1 << 62, threshold=0.0):
     """Advance ``n_steps`` steps from step number ``step0``; observe every ``stride`` steps.
 
     The one loop of granchain, for every integrator and contact law (their types select
     the compiled step and force). Observations go to ``samples[n_samples, :]`` onwards
     (fields: observe.FIELDS). With ``window`` only beads below ``active + reach`` are
-    computed; ``active`` (one past the last bead whose state is nonzero) is updated after
-    each step. With ``nblocks`` > 1, steps over at least ``parallel_min`` beads run on
+    computed; ``active`` (one past the last bead whose state is nonzero, or whose
+    displacement exceeds ``threshold`` [m] if that is > 0: :func:`extend_active`) is
+    updated after each step. With ``nblocks`` > 1, steps over at least ``parallel_min`` beads run on
     ``nblocks`` threads (the same result to the bit).
 
     Returns (step, active, n_samples, status): status 0 ok, else the fault code of
@@ -596,7 +613,8 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
         else:
             step(integrator, law, y, work, inv_mass, lo, hi, keep)
         step_no += 1
-        active = extend_active(y, active)  # tracked in both modes: observations use it
+        # tracked in both modes: observations use it
+        active = extend_active(y, active, threshold, margin)
         if step_no % stride == 0:
             row = samples[n_samples]
             row[0] = step_no * dt
