@@ -304,7 +304,9 @@ def _gear5_advance_either(y, work, h2, i0, i1, keep):
         _gear5_advance(y, work, h2, i0, i1)
 
 
-@njit(cache=True)
+# Inlined into the loop, with extend_active and step: at N = 4 a step took 191 ns with
+# the calls and 129 ns without (the sweeps stay calls: inlined, they were slower).
+@njit(cache=True, inline="always")
 def gear5_step(integrator, law, y, work, inv_mass, lo, hi, keep=True):
     accelerations(law, y[0], inv_mass, work[0], lo, hi)
     _gear5_advance_either(y, work, 0.5 * integrator.dt * integrator.dt, lo, hi, keep)
@@ -395,7 +397,7 @@ def gear5_step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flu
         leave_flush_to_zero(old)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def extend_active(y, active, threshold=0.0, margin=1):
     """One past the last bead of the disturbance, from ``active`` on.
 
@@ -452,7 +454,7 @@ def reach(integrator):
 
 # The impls call the step kernels by their global names: numba then emits direct,
 # inlinable calls (a kernel held in a variable would become an indirect call).
-@overload(step)
+@overload(step, inline="always")
 def _step(integrator, law, y, work, inv_mass, lo, hi, keep):
     cls = integrator.instance_class
     if cls is Verlet:
