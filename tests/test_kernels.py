@@ -436,3 +436,41 @@ def test_kernels_are_cached_under_a_digest_of_all_their_sources(tmp_path):
     assert digest(copy) != digest()
     cache_path = steppers.run_segment._cache._cache_path
     assert cache_path.startswith(kernels.kernel_cache_dir())
+
+
+def test_gear5_rounding_against_the_textbook_method_in_extended_precision():
+    # The difference form is the textbook (Nordsieck) method in another basis; what it
+    # changes is rounding. Against the textbook method in 80-bit long double on the
+    # harmonic chain (linear: no chaos), the kernel's positions after 1e4 steps are off by
+    # 8.7e-18 m (~80 ulps of u, a random walk of rounding); the fourth session's Nordsieck
+    # kernel: 1.1e-17 m; numpy's float64 matrix products (reference.gear5_step): 2.9e-17 m.
+    import math
+
+    import granchain as gc
+
+    ld = np.longdouble
+    n, dt = 40, 1e-8
+    chain = gc.Chain(n=n, traction_ratio=1.0)
+    law = BilinearContact(chain.stiffness, 1.0)
+    inv_mass = np.full(n, 1 / chain.mass)
+    u0 = np.zeros(n)
+    u0[0] = chain.delta0
+    r = INTEGRATORS["gear5"].initial_state(chain, u0, np.zeros(n), inv_mass, 1, dt)
+    pascal = np.array([[ld(math.comb(j, i)) for j in range(6)] for i in range(6)])
+    corrector = np.array([ld(3) / 16, ld(251) / 360, ld(1), ld(11) / 18, ld(1) / 6,
+                          ld(1) / 60])
+    k, m, h2 = ld(chain.stiffness), ld(chain.mass), ld(0.5) * ld(dt) * ld(dt)
+    predicted = pascal @ r.astype(ld)
+    y, work = r.copy(), np.zeros((3, n))
+    steppers.prepare_now(steppers.Gear5(dt), y, work, 1, n, True)
+    for _ in range(10_000):
+        f = k * (predicted[0, :-1] - predicted[0, 1:])
+        a = np.zeros(n, dtype=ld)
+        a[1:-1] = (f[:-1] - f[1:]) / m
+        a[-1] = f[-1] / m
+        corrected = predicted + corrector[:, None] * (h2 * a - predicted[2])[None, :]
+        corrected[:, 0] = predicted[:, 0]  # the held bead
+        predicted = pascal @ corrected
+        steppers.gear5_step(steppers.Gear5(dt), law.kernel_law(), y, work, inv_mass, 1, n)
+    error = float(np.abs(work[1].astype(ld) - corrected[0]).max())
+    assert 0 < error < 2e-17  # ~2x the measured 8.7e-18
