@@ -3,8 +3,9 @@
 Run: python benchmarks/long_time.py [--out long.nc] [--threads 2]
      (resumable: rerun with granchain run --resume long.nc.checkpoint --threads 2)
 
-N = 110000 beads: at t = 1 s the front is near bead 1e5 and its precursor (down to
-1e-308) a few thousand beads further; the front never reaches the free end. Velocity
+N = 110000 beads: at t = 1 s the front is near bead 1e5 and its precursor a few thousand
+beads further (computed down to 1e-20 delta0, the default window_tolerance); the front
+never reaches the free end. Velocity
 Verlet at dt = 1e-7 s: symplectic, so its relative energy error stays bounded (2.1e-5
 here, against 2.1e-7 at 1e-8 s, order 2), over [1e-3, 1.4e-2] s its front speed agrees
 with the gear5 dt = 1e-8 s run to 3e-6 relative, and the front is no more sensitive than

@@ -205,8 +205,8 @@ def main():
         res = gc.simulate(gc.Chain(), integrator="gear5")
         ours = time.perf_counter() - t0
         line = (f"\nend to end, paper's main run (gear5, observations every 1e-7 s, to "
-                f"1.4e-2 s): granchain {ours:.1f} s (kernel {res.diagnostics['run_s']:.1f} s; "
-                f"with the window's exact edge {ours_exact:.1f} s)")
+                f"1.4e-2 s): granchain {ours:.2f} s (kernel {res.diagnostics['run_s']:.2f} s; "
+                f"with the window's exact edge {ours_exact:.2f} s)")
         if lmp is not None:
             lam = run_lammps(lmp, steps)
             line += (f"; LAMMPS verlet {lam['wall_s']:.1f} s (loop {lam['loop_s']:.1f} s): "
