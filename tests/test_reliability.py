@@ -179,6 +179,15 @@ def test_energy_drift_stops_the_run_and_the_partial_result_is_saved(tmp_path):
     assert res.data.sizes["t"] < 10001  # stopped early
 
 
+@pytest.mark.parametrize("integrator", ["verlet", "gear5"])
+def test_an_energy_drift_message_names_the_fastest_bead(integrator):
+    res = gc.simulate(gc.Chain(n=200), t_end=1e-3, integrator=integrator,
+                      max_energy_error=1e-12, snapshots=[])
+    assert res.status == "failed"
+    fastest = int(res.data.front_index[-1])  # the bead of largest velocity when it stopped
+    assert fastest > 0 and f"fastest bead {fastest};" in res.message
+
+
 def test_non_finite_initial_state_is_refused():
     with pytest.raises(gc.ConfigError, match="finite"):
         gc.simulate(gc.Chain(n=3, left_end="free"), initial=([0, 0, 0], [np.nan, 0, 0]),
