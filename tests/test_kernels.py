@@ -438,6 +438,26 @@ def test_kernels_are_cached_under_a_digest_of_all_their_sources(tmp_path):
     assert cache_path.startswith(kernels.kernel_cache_dir())
 
 
+def test_stale_kernel_caches_are_pruned(tmp_path):
+    import os
+    import time
+
+    import granchain._kernels as kernels
+
+    current = tmp_path / "granchain-kernels-0000000000000000"
+    stale = tmp_path / "granchain-kernels-1111111111111111"
+    recent = tmp_path / "granchain-kernels-2222222222222222"
+    other = tmp_path / "another-package"
+    for folder in (current, stale, recent, other):
+        folder.mkdir()
+        (folder / "x.nbi").write_bytes(b"")
+    old = time.time() - 2 * kernels.STALE_CACHE_AGE_S
+    for folder in (current, stale, other):
+        os.utime(folder, (old, old))
+    assert kernels.prune_stale_caches(str(current)) == [str(stale)]
+    assert current.exists() and recent.exists() and other.exists() and not stale.exists()
+
+
 def test_gear5_rounding_against_the_textbook_method_in_extended_precision():
     # The difference form is the textbook (Nordsieck) method in another basis; what it
     # changes is rounding. Against the textbook method in 80-bit long double on the
