@@ -121,10 +121,15 @@ class Gear5(NamedTuple):
 # neighbours that the previous pass wrote, so passes are separated by a join). The same
 # operations reach every element in both, so the results are the same to the bit.
 # Passes loop over slices (see forces.accelerations: vectorisation), in two parts (see
-# forces.aligned_parts).
+# forces.aligned_parts). Steps and passes are inlined into the loop: a call cost 50 to
+# 100 ns a step (at N = 4, a step took 137 -> 90 ns for verlet and 191 -> 129 for
+# gear5). Two exceptions: Gear's two sweeps, slower inlined (the paper's run 2.93 ->
+# 3.25 s), and rk4_step, whose passes are inlined into it but which stays a call
+# (875 -> 603 ns a step; inlined into the loop too, 519 ns, but the loop then took 37 s
+# to compile instead of 16).
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _verlet_drift(y, dt, i0, i1):
     for j0, j1 in aligned_parts(i0, i1):
         u = y[0][j0:j1]
@@ -133,7 +138,7 @@ def _verlet_drift(y, dt, i0, i1):
             u[i] += dt * w[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def verlet_step(integrator, law, y, work, inv_mass, lo, hi):
     kick(law, y[0], inv_mass, y[1], integrator.dt, lo, hi)
     _verlet_drift(y, integrator.dt, lo, hi)
@@ -161,7 +166,7 @@ def verlet_velocity(integrator, law, y, work, inv_mass, lo, hi):
 # k4 = a(u + h v + h^2/2 k2); u += h v + h^2/6 (k1 + k2 + k3),
 # v += h/6 (k1 + 2 k2 + 2 k3 + k4). Fewer arrays per pass than the textbook form: the
 # step is memory bound. work rows: k1, k2, k3, k4, stage positions.
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rk4_stage(y, work, cv, ck, k_row, i0, i1):
     """stage positions = u + cv v + ck k[k_row] (ck = 0: no k term)."""
     for j0, j1 in aligned_parts(i0, i1):
@@ -177,7 +182,7 @@ def _rk4_stage(y, work, cv, ck, k_row, i0, i1):
                 us[i] = u[i] + cv * v[i] + ck * k[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rk4_final(y, work, h, i0, i1):
     h2_6 = h * h / 6.0
     sixth = h / 6.0
@@ -194,7 +199,7 @@ def _rk4_final(y, work, h, i0, i1):
             v[i] = vi + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rk4_freeze_edges(y, work, lo, hi):
     # beads just outside [lo, hi) are frozen: their stage positions are their positions
     if lo >= 1:
@@ -304,8 +309,6 @@ def _gear5_advance_either(y, work, h2, i0, i1, keep):
         _gear5_advance(y, work, h2, i0, i1)
 
 
-# Inlined into the loop, with extend_active and step: at N = 4 a step took 191 ns with
-# the calls and 129 ns without (the sweeps stay calls: inlined, they were slower).
 @njit(cache=True, inline="always")
 def gear5_step(integrator, law, y, work, inv_mass, lo, hi, keep=True):
     accelerations(law, y[0], inv_mass, work[0], lo, hi)
