@@ -124,13 +124,15 @@ def test_subnormal_flushing_is_a_rounding_level_perturbation():
     assert by_flush <= 10 * by_one_ulp
 
 
-@pytest.mark.parametrize("r", [0.0, 1.0])
-def test_window_tolerance_is_a_rounding_level_perturbation(r):
+@pytest.mark.parametrize("integrator,r", [("gear5", 0.0), ("gear5", 1.0), ("verlet", 0.0),
+                                          ("rk4", 0.0)])
+def test_window_tolerance_is_a_rounding_level_perturbation(integrator, r):
     # The default window leaves out beads displaced by less than 1e-20 delta0. Judged as
-    # the flushing above, against runs whose delta0 differs by one ulp either way (here
-    # 1e-15 and 2e-14 m for r = 0; for r = 1, which is not chaotic, a few 1e-18 m).
+    # the flushing above, against runs whose delta0 differs by one ulp either way (for
+    # gear5: 1e-15 and 2e-14 m for r = 0; for r = 1, which is not chaotic, a few 1e-18 m;
+    # rk4 amplifies more: 1.6e-13 and 2.0e-12 m, against 1.2e-17 m for the cut).
     chain = gc.Chain(n=600, traction_ratio=r)
-    kw = dict(t_end=1.5e-3, snapshots=[5e-4, 1e-3, 1.5e-3], integrator="gear5")
+    kw = dict(t_end=1.5e-3, snapshots=[5e-4, 1e-3, 1.5e-3], integrator=integrator)
     every_bead = gc.simulate(chain, window=False, **kw).data
     cut = gc.simulate(chain, **kw)
     assert cut.run.window_tolerance == 1e-20
@@ -141,7 +143,7 @@ def test_window_tolerance_is_a_rounding_level_perturbation(r):
                            window=False, **kw).data.u.values - every_bead.u.values).max()
         for s in (1, -1))
     by_cut = np.abs(cut.data.u.values - every_bead.u.values).max()
-    assert 0 < by_one_ulp < 1e-9 * chain.delta0
+    assert 0 < by_one_ulp < 1e-8 * chain.delta0
     assert by_cut <= 10 * by_one_ulp
     # the front, ahead of the chaos, moves by rounding only
     np.testing.assert_array_equal(cut.data.front_index.values, every_bead.front_index.values)
