@@ -62,8 +62,9 @@ def rk4_step(dt, law, y, inv_mass, lo=1, hi=None):
 
 
 def gear5_step(dt, law, y, inv_mass, lo=1, hi=None):
-    """(next predicted rows, corrected rows) from the predicted rows y (steppers.Gear5),
-    in the textbook order: correct, then predict."""
+    """(next predicted rows, corrected rows) from the predicted scaled derivatives
+    y = P r(t_n), in the textbook order: correct, then predict (steppers.Gear5 stores
+    the same prediction as backward differences, T y)."""
     s = slice(lo, hi)
     a = accelerations(law, y[0], inv_mass, lo, hi)
     corr = 0.5 * dt * dt * a[s] - y[2, s]

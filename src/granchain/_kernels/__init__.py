@@ -62,11 +62,12 @@ def prune_stale_caches(current: str, max_age_s: float = STALE_CACHE_AGE_S) -> li
 # at once, so other packages' caches stay where their users expect them. Where the
 # directory cannot be written, numba falls back to its usual places.
 _user_cache_dir = numba.config.CACHE_DIR
-numba.config.CACHE_DIR = kernel_cache_dir()
+_cache_dir = kernel_cache_dir()
+numba.config.CACHE_DIR = _cache_dir
 try:
     from . import arith, forces, fpenv, laws, observe, steppers  # noqa: F401
 finally:
     numba.config.CACHE_DIR = _user_cache_dir
 if _user_cache_dir is None:
     # each edit or upgrade of the kernels leaves a folder of a few MB behind
-    prune_stale_caches(kernel_cache_dir())
+    prune_stale_caches(_cache_dir)

@@ -57,8 +57,8 @@ def _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, store, kick):
 
 
 # Inlined into their callers: a call costs tens of ns per step in argument passing and
-# reference counts of array views (at N = 10, inlining the force pass and the Gear sweep
-# saved 75 ns a step; rk4 makes four force passes a step).
+# reference counts of array views (rk4 makes four force passes a step; measurements in
+# the note on inlining in steppers).
 @njit(cache=True, inline="always")
 def accelerations(law, u, inv_mass, acc, lo, hi):
     """acc[i] = (F(u[i-1]-u[i]) - F(u[i]-u[i+1])) / m_i for lo <= i < hi [m/s^2].

@@ -596,8 +596,8 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
     (fields: observe.FIELDS). With ``window`` only beads below ``active + reach`` are
     computed; ``active`` (one past the last bead whose state is nonzero, or whose
     displacement exceeds ``threshold`` [m] if that is > 0: :func:`extend_active`) is
-    updated after each step. With ``nblocks`` > 1, steps over at least ``parallel_min`` beads run on
-    ``nblocks`` threads (the same result to the bit).
+    updated after each step. With ``nblocks`` > 1, steps over at least ``parallel_min``
+    beads run on ``nblocks`` threads (the same result to the bit).
 
     Returns (step, active, n_samples, status): status 0 ok, else the fault code of
     :func:`observe`, in which case the loop stopped at that sample.
