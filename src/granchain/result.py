@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import warnings
 from datetime import UTC, datetime
 from pathlib import Path
@@ -19,6 +18,8 @@ import numpy as np
 import xarray as xr
 
 from .config import Chain, Config, Run
+from .errors import ConfigError
+from .files import atomic_write
 from .observe import SAMPLE_VARIABLES
 
 ENGINE = "h5netcdf"
@@ -151,9 +152,11 @@ class Result:
         same directory is written, flushed and renamed over ``path``, so a crash leaves
         either the previous file or the new one, never a torn one."""
         path = Path(path)
-        if path.exists() and not overwrite:
-            raise FileExistsError(f"{path} exists; pass overwrite=True (CLI: --force)")
-        atomic_write_dataset(self.data, path)
+        try:
+            atomic_write_dataset(self.data, path, replace=overwrite)
+        except FileExistsError:
+            raise FileExistsError(f"{path} exists; pass overwrite=True (CLI: --force)") \
+                from None
         return path
 
     def __eq__(self, other) -> bool:
@@ -166,56 +169,55 @@ class Result:
                 f"{self.data.sizes['t_snap']} snapshots>")
 
 
-def remove_stale_temporaries(path: str | os.PathLike) -> int:
-    """Delete temporary files an interrupted atomic write of ``path`` left behind (a
-    process killed with SIGKILL cannot clean up); returns how many were removed."""
-    path = Path(path)
-    removed = 0
-    if path.parent.is_dir():
-        for tmp in path.parent.glob(f".{path.name}.*.tmp"):
-            tmp.unlink(missing_ok=True)
-            removed += 1
-    return removed
-
-
-def set_default_permissions(path: str | os.PathLike) -> None:
-    """Give a file written through mkstemp (mode 0600) the permissions an ordinary new
-    file gets: 0666 less the process's umask."""
-    mask = os.umask(0)
-    os.umask(mask)
-    os.chmod(path, 0o666 & ~mask)
-
-
-def atomic_write(path: str | os.PathLike, write) -> Path:
-    """Write a file atomically: ``write(tmp)`` fills a temporary file in the same
-    directory, which is flushed to disk, given ordinary permissions and renamed over
-    ``path``; a crash at any moment leaves the old complete file or the new one, and a
-    failed write leaves no temporary behind (see :func:`remove_stale_temporaries` for a
-    process killed outright)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        set_default_permissions(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
-def atomic_write_dataset(data: xr.Dataset, path: Path) -> None:
+def atomic_write_dataset(data: xr.Dataset, path: Path, *, replace: bool = True) -> None:
     encoding = {name: {"compression": "gzip", "compression_opts": 4}
                 for name in data.data_vars if data[name].size > 1024}
-    atomic_write(path, lambda tmp: data.to_netcdf(tmp, engine=ENGINE, encoding=encoding))
+    atomic_write(path, lambda tmp: data.to_netcdf(tmp, engine=ENGINE, encoding=encoding),
+                 replace=replace)
+
+
+def stored_run_id(path: str | os.PathLike) -> str | None:
+    """The run id a result file names (None: none, or not a readable HDF5 file)."""
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as fh:
+            value = fh.attrs.get("run_id")
+    except Exception:
+        return None
+    if isinstance(value, bytes):
+        value = value.decode(errors="replace")
+    return value if isinstance(value, str) else None
+
+
+#: what a file must hold to be read as a granchain result
+REQUIRED_ATTRIBUTES = ("granchain_version", "config_json", "status", "message")
+REQUIRED_VARIABLES = ("energy", "energy_error", "front_index", "front_amplitude",
+                      "front_width", "u", "v")
 
 
 def load(path: str | os.PathLike) -> Result:
-    """Read a result written by :meth:`Result.save`."""
-    with xr.open_dataset(path, engine=ENGINE) as ds:
-        data = ds.load()
-    return Result(data)
+    """Read a result written by :meth:`Result.save`.
+
+    Raises ConfigError (one line) for a file that is missing, unreadable, or not a
+    granchain result: its configuration must validate and its variables be there."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"result file '{path}' does not exist")
+    try:
+        with xr.open_dataset(path, engine=ENGINE) as ds:
+            data = ds.load()
+    except Exception as err:
+        raise ConfigError(f"'{path}' is not a readable NetCDF4/HDF5 file "
+                          f"({type(err).__name__})") from None
+    missing = [a for a in REQUIRED_ATTRIBUTES if a not in data.attrs]
+    missing += [v for v in REQUIRED_VARIABLES if v not in data.variables]
+    if missing:
+        raise ConfigError(f"'{path}' is not a granchain result (no {', '.join(missing)})")
+    result = Result(data)
+    try:
+        result.config  # noqa: B018  (validates the stored configuration)
+    except (ConfigError, ValueError, TypeError, KeyError, AttributeError):
+        raise ConfigError(f"'{path}' is not a granchain result: its configuration "
+                          "(config_json) does not validate") from None
+    return result
