@@ -36,7 +36,8 @@ def test_invalid_chain_gives_one_line_error_naming_the_parameter(kwargs, fragmen
 
 
 @pytest.mark.parametrize("kwargs,fragment", [
-    ({"dt": 3e-6, "integrator": "gear5", "sample_every": 3e-6}, "stability limit"),
+    ({"dt": 3e-6, "integrator": "gear5", "sample_every": 3e-6, "t_end": 3e-3},
+     "stability limit"),
     ({"dt": 1e-5, "integrator": "verlet", "sample_every": 1e-5}, "stability limit"),
     ({"integrator": "euler"}, "run.integrator"), ({"snapshots": [1.0]}, "run.snapshots"),
     ({"sample_every": 1.5e-8}, "run.sample_every"), ({"t_end": math.inf}, "run.t_end"),

@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 import json
 import math
+import sys
 import tomllib
 import warnings
 from pathlib import Path
@@ -31,6 +32,40 @@ PAPER_SNAPSHOTS = (6e-3, 1e-2, 1.4e-2)
 DELTA0_WARN_FRACTION = 0.2
 
 
+#: the most time steps a run may take: step counts stay exact in float64 and int64
+MAX_STEPS = 2**53
+
+#: characters of a value shown in an error message
+SHOWN_CHARACTERS = 60
+
+
+def shown(value: Any, limit: int = SHOWN_CHARACTERS) -> str:
+    """``repr(value)`` for an error message: shortened past ``limit`` characters (a
+    10 MB string makes no useful message), and safe for values nested too deep."""
+    try:
+        return shorten(repr(value), limit)
+    except RecursionError:
+        return "<a value nested too deeply>"
+
+
+def shorten(text: str, limit: int = SHOWN_CHARACTERS) -> str:
+    """``text``, cut in its middle past ``limit`` characters."""
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit - 20]}...{text[-10:]} ({len(text)} characters)"
+
+
+def parse_toml(text: str, name: str) -> dict[str, Any]:
+    """tomllib.loads with its failures as one-line ConfigErrors."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"malformed TOML in '{name}': {err}") from None
+    except RecursionError:
+        raise ConfigError(f"malformed TOML in '{name}': arrays or tables nested too deeply "
+                          "for a configuration") from None
+
+
 def _allowed(field) -> str:
     extra = field.json_schema_extra or {}
     return extra.get("allowed", "")
@@ -46,6 +81,7 @@ def _format_error(model: type[BaseModel], section: str, err: ValidationError) ->
         return msg
     key = loc[0] if loc else ""
     name = f"{section}.{'.'.join(loc)}" if loc else section
+    name = shorten(name)
     if first["type"] == "extra_forbidden":
         close = difflib.get_close_matches(key, list(model.model_fields), n=1)
         hint = f"; did you mean '{section}.{close[0]}'?" if close else ""
@@ -54,14 +90,16 @@ def _format_error(model: type[BaseModel], section: str, err: ValidationError) ->
     value = first.get("input")
     field = model.model_fields.get(key)
     allowed = _allowed(field) if field is not None else ""
-    shown = "missing" if first["type"] == "missing" else repr(value)
+    text = "missing" if first["type"] == "missing" else shown(value)
     rng = f"; allowed: {allowed}" if allowed else ""
-    return f"invalid {name} = {shown}: {msg}{rng}"
+    return f"invalid {name} = {text}: {msg}{rng}"
 
 
 class _Section(BaseModel):
+    # strict: a TOML boolean or string is not a number (``stiffness = true`` would be
+    # k = 1 N/m, ``"1e7"`` a string typed where a number belongs); integers are numbers
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
-                              validate_default=True)
+                              validate_default=True, strict=True)
     SECTION: ClassVar[str] = ""
 
     def __init__(self, **data: Any):
@@ -76,6 +114,15 @@ class _Section(BaseModel):
 
 def _f(default, description, allowed, **kw):
     return Field(default, description=description, json_schema_extra={"allowed": allowed}, **kw)
+
+
+def _as_integer(value):
+    """An integer, or a float with an integral value (1500.0, 1e6) as that integer."""
+    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        return int(value)
+    if isinstance(value, float):
+        raise ValueError("must be an integer")
+    return value  # anything else is for the strict integer check to judge
 
 
 class Chain(_Section):
@@ -109,9 +156,7 @@ class Chain(_Section):
     @field_validator("n", mode="before")
     @classmethod
     def _integral(cls, value):
-        if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
-            raise ValueError("must be an integer")
-        return value
+        return _as_integer(value)
 
     @model_validator(mode="after")
     def _check(self):
@@ -119,6 +164,18 @@ class Chain(_Section):
             raise ValueError(f"invalid chain.delta0 = {self.delta0!r}: must be below "
                               f"2*radius = {2 * self.radius!r}; allowed: "
                               "0 <= delta0 < 2*radius [m]")
+        mass = self.mass
+        if not sys.float_info.min <= mass < math.inf:
+            raise ValueError(f"invalid chain.radius = {self.radius!r} with chain.density = "
+                             f"{self.density!r}: the bead mass rho 4/3 pi R^3 = {mass!r} kg "
+                             "is not a normal float64; allowed: radius and density giving "
+                             "2.2e-308 <= mass < 1.8e308 [kg]")
+        omega = self.omega_max
+        if not sys.float_info.min <= omega < math.inf:
+            raise ValueError(f"invalid chain.stiffness = {self.stiffness!r}: the highest "
+                             f"frequency 2 sqrt(k/m) = {omega!r} rad/s (m = {mass:.3g} kg) is "
+                             "not a normal float64; allowed: stiffness and mass giving "
+                             "2.2e-308 <= omega_max < 1.8e308 [rad/s]")
         if self.delta0 > DELTA0_WARN_FRACTION * self.radius:
             warnings.warn(f"chain.delta0 = {self.delta0} m exceeds {DELTA0_WARN_FRACTION} R: "
                           "a linear contact is a small-overlap model", stacklevel=4)
@@ -127,7 +184,10 @@ class Chain(_Section):
     @property
     def mass(self) -> float:
         """Bead mass m = rho 4/3 pi R^3 [kg]."""
-        return self.density * 4.0 / 3.0 * math.pi * self.radius**3
+        try:
+            return self.density * 4.0 / 3.0 * math.pi * self.radius**3
+        except OverflowError:  # radius**3 beyond float64
+            return math.inf
 
     @property
     def contact(self) -> BilinearContact:
@@ -141,7 +201,8 @@ class Chain(_Section):
     @property
     def omega_max(self) -> float:
         """Highest angular frequency of the chain, 2 sqrt(k_max/m) [rad/s]."""
-        return 2.0 * math.sqrt(self.contact.max_stiffness / self.mass)
+        mass = self.mass
+        return 2.0 * math.sqrt(self.contact.max_stiffness / mass) if mass > 0 else math.inf
 
     def rest_positions(self):
         """x_i0 = (2i+1) R [m], shape [n]."""
@@ -191,18 +252,29 @@ class Run(_Section):
     @field_validator("contacts_first", "threads", "parallel_min_beads", mode="before")
     @classmethod
     def _integral(cls, value):
-        if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
-            raise ValueError("must be an integer")
-        return value
+        return _as_integer(value)
 
     @model_validator(mode="after")
     def _check(self):
         if self.dt > self.t_end:
             raise ValueError(f"invalid run.dt = {self.dt!r}: longer than run.t_end = "
                              f"{self.t_end!r}; allowed: 0 < dt <= t_end [s]")
-        _check_multiple("sample_every", self.sample_every, self.dt)
-        if self.record_contacts:
-            _check_multiple("contacts_every", self.contacts_every, self.dt)
+        if not self.t_end / self.dt <= MAX_STEPS:
+            raise ValueError(f"invalid run.dt = {self.dt!r}: t_end / dt = "
+                             f"{self.t_end / self.dt:.3g} steps; allowed: at most 2^53 "
+                             f"steps, dt >= {self.t_end / MAX_STEPS:.3g} [s]")
+        _check_multiple("t_end", self.t_end, self.dt)
+        for name in ("sample_every",) + (("contacts_every",) if self.record_contacts else ()):
+            value = getattr(self, name)
+            if value > self.t_end * (1 + 1e-12):
+                raise ValueError(f"invalid run.{name} = {value!r}: longer than run.t_end = "
+                                 f"{self.t_end!r}; allowed: dt <= {name} <= t_end [s]")
+            _check_multiple(name, value, self.dt)
+        stride = int(round(self.sample_every / self.dt))
+        if self.n_steps % stride:
+            raise ValueError(f"invalid run.sample_every = {self.sample_every!r}: does not "
+                             f"divide run.t_end = {self.t_end!r}, so the final state would "
+                             "not be sampled; allowed: t_end / sample_every a whole number")
         for t in self.snapshots or []:
             if not (0.0 <= t <= self.t_end * (1 + 1e-12)):
                 raise ValueError(f"invalid run.snapshots entry {t!r}: outside [0, t_end]; "
@@ -223,8 +295,10 @@ class Run(_Section):
 
 
 def _check_multiple(name: str, value: float, dt: float) -> None:
+    # within rounding: value and dt carry a relative error of ~1e-16 each, so the ratio
+    # one of ~1e-16 * ratio; a tolerance of 1e-6 steps plus 1e-13 * ratio covers it
     ratio = value / dt
-    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio):
+    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 + 1e-13 * ratio:
         raise ValueError(f"invalid run.{name} = {value!r}: not a whole multiple of "
                          f"dt = {dt!r}; allowed: k*dt for an integer k >= 1 [s]")
 
@@ -252,6 +326,8 @@ def parse_value(text: str) -> Any:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+    except RecursionError:
+        raise ConfigError(f"invalid --set value {shown(text)}: nested too deeply") from None
 
 
 def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
@@ -259,16 +335,17 @@ def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any
     out = {k: dict(v) if isinstance(v, dict) else v for k, v in data.items()}
     for item in overrides:
         if "=" not in item:
-            raise ConfigError(f"invalid --set '{item}': expected section.key=value, "
+            raise ConfigError(f"invalid --set '{shorten(item)}': expected section.key=value, "
                               "e.g. chain.stiffness=1e8")
         key, _, text = item.partition("=")
         section, dot, name = key.strip().partition(".")
         if not dot or not name:
-            raise ConfigError(f"invalid --set '{item}': expected section.key=value with "
+            raise ConfigError(f"invalid --set '{shorten(item)}': expected section.key=value with "
                               f"section one of {', '.join(SECTIONS)}")
         out.setdefault(section, {})
         if not isinstance(out[section], dict):
-            raise ConfigError(f"invalid --set '{item}': '{section}' is not a section")
+            raise ConfigError(f"invalid --set '{shorten(item)}': '{shorten(section)}' is not a "
+                              "section")
         out[section][name] = parse_value(text.strip())
     return out
 
@@ -279,10 +356,10 @@ def config_from_dict(data: dict[str, Any]) -> Config:
         if section not in SECTIONS:
             close = difflib.get_close_matches(section, list(SECTIONS), n=1)
             hint = f"; did you mean [{close[0]}]?" if close else ""
-            raise ConfigError(f"unknown section [{section}]{hint} "
+            raise ConfigError(f"unknown section [{shorten(section)}]{hint} "
                               f"(known: {', '.join(f'[{s}]' for s in SECTIONS)})")
         if not isinstance(body, dict):
-            raise ConfigError(f"invalid [{section}]: expected a table of key = value")
+            raise ConfigError(f"invalid [{shorten(section)}]: expected a table of key = value")
     chain = Chain(**data.get("chain", {}))
     run = Run(**data.get("run", {}))
     check_compatible(chain, run)
@@ -298,10 +375,7 @@ def load_config(path: str | Path | None = None, overrides: list[str] | None = No
             text = path.read_text()
         except OSError as err:
             raise ConfigError(f"cannot read configuration file '{path}': {err.strerror}") from None
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as err:
-            raise ConfigError(f"malformed TOML in '{path}': {err}") from None
+        data = parse_toml(text, str(path))
     return config_from_dict(apply_overrides(data, overrides or []))
 
 
