@@ -11,9 +11,12 @@ it). The kernels are therefore cached in a directory named after a digest of all
 this package's source files, so that any change to any of them compiles afresh.
 """
 
+import atexit
 import hashlib
 import os
 import shutil
+import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -23,16 +26,62 @@ import numba
 STALE_CACHE_AGE_S = 7 * 24 * 3600
 
 
-def kernel_cache_dir(source: Path | None = None) -> str:
-    """The numba cache directory for this exact kernel source (``source``: the folder of
-    the kernel files, this package's by default), below NUMBA_CACHE_DIR if the user set
-    one, else in the package's __pycache__."""
+def kernel_digest(source: Path | None = None) -> str:
+    """A digest of every kernel source file (``source``: their folder, this package's by
+    default): checkpoints and caches name the exact kernels they belong to."""
     here = Path(__file__).parent if source is None else Path(source)
     digest = hashlib.sha256()
     for path in sorted(here.glob("*.py")):
         digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
-    base = numba.config.CACHE_DIR or str(here / "__pycache__")
-    return os.path.join(base, f"granchain-kernels-{digest.hexdigest()[:16]}")
+    return digest.hexdigest()[:16]
+
+
+KERNEL_DIGEST = kernel_digest()
+
+
+def kernel_cache_dir(source: Path | None = None, base: str | None = None) -> str:
+    """The numba cache directory for this exact kernel source, below ``base`` (default:
+    NUMBA_CACHE_DIR if the user set one, else the package's __pycache__)."""
+    here = Path(__file__).parent if source is None else Path(source)
+    digest = KERNEL_DIGEST if source is None else kernel_digest(source)
+    base = base or numba.config.CACHE_DIR or str(here / "__pycache__")
+    return os.path.join(base, f"granchain-kernels-{digest}")
+
+
+def usable_directory(path: str) -> bool:
+    """Whether ``path`` can be created and a file written in it (probed, as numba does)."""
+    try:
+        os.makedirs(path, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError:
+        return False
+    return True
+
+
+def choose_cache_dir() -> tuple[str, str | None]:
+    """The first usable of: the digest folder below NUMBA_CACHE_DIR (if set), below the
+    package's __pycache__, or a temporary folder of this process (removed at exit: no
+    cache kept); and a warning when the preferred place could not be used.
+
+    numba itself, given an unusable directory, falls back to the package's __pycache__
+    outside the digest folder, where an edit of an inlined kernel file meets stale
+    machine code; it must therefore always be handed a directory that works."""
+    here = Path(__file__).parent
+    candidates = []
+    if numba.config.CACHE_DIR:
+        candidates.append(kernel_cache_dir(base=numba.config.CACHE_DIR))
+    candidates.append(kernel_cache_dir(base=str(here / "__pycache__")))
+    for path in candidates:
+        if usable_directory(path):
+            warning = None if path == candidates[0] else (
+                f"granchain: the kernel cache cannot be written below {candidates[0]}; "
+                f"using {path}")
+            return path, warning
+    path = tempfile.mkdtemp(prefix=f"granchain-kernels-{KERNEL_DIGEST}-")
+    atexit.register(shutil.rmtree, path, ignore_errors=True)
+    return path, ("granchain: no writable kernel cache (tried "
+                  f"{', '.join(candidates)}); kernels compile in every process")
 
 
 def prune_stale_caches(current: str, max_age_s: float = STALE_CACHE_AGE_S) -> list[str]:
@@ -59,15 +108,16 @@ def prune_stale_caches(current: str, max_age_s: float = STALE_CACHE_AGE_S) -> li
 
 
 # numba picks a function's cache directory when it is decorated; the setting is restored
-# at once, so other packages' caches stay where their users expect them. Where the
-# directory cannot be written, numba falls back to its usual places.
+# at once, so other packages' caches stay where their users expect them.
 _user_cache_dir = numba.config.CACHE_DIR
-_cache_dir = kernel_cache_dir()
+_cache_dir, _cache_warning = choose_cache_dir()
+if _cache_warning:  # one line, at import: a Python warning would print its source too
+    print(_cache_warning, file=sys.stderr)
 numba.config.CACHE_DIR = _cache_dir
 try:
     from . import arith, forces, fpenv, laws, observe, steppers  # noqa: F401
 finally:
     numba.config.CACHE_DIR = _user_cache_dir
-if _user_cache_dir is None:
+if _cache_dir == kernel_cache_dir(base=str(Path(__file__).parent / "__pycache__")):
     # each edit or upgrade of the kernels leaves a folder of a few MB behind
     prune_stale_caches(_cache_dir)
