@@ -46,19 +46,25 @@ def test_killed_runs_resume_to_the_bit_identical_result(tmp_path, uninterrupted)
     kills = 0
     cmd = CLI + ["run", *ARGS, "--out", str(out), "--checkpoint", str(ckpt),
                  "--checkpoint-every", "0.2"]
-    while True:  # three SIGKILLs at random moments, then let the last resume finish
+    fresh = cmd
+    for _ in range(20):  # three SIGKILLs at random moments, then let the last resume finish
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
-            proc.wait(timeout=rng.uniform(2.0, 3.5) if kills < 3 else 300)
+            proc.wait(timeout=rng.uniform(1.0, 3.0) if kills < 3 else 300)
         except subprocess.TimeoutExpired:
             proc.send_signal(signal.SIGKILL)
             proc.wait()
             kills += 1
         if proc.returncode == 0:
-            break
+            if kills == 3:
+                break
+            out.unlink()  # finished before the third kill (a fast machine): again
+            kills, cmd = 0, fresh
+            continue
+        assert proc.returncode == -signal.SIGKILL  # never an error of its own
         if ckpt.exists():  # continue from the last complete checkpoint
             cmd = CLI + ["run", "--resume", str(ckpt), "-q", "--checkpoint-every", "0.2"]
-    assert kills == 3
+    assert kills == 3 and proc.returncode == 0
     assert out.exists() and not ckpt.exists()
     assert_same_variables(gc.load(out).data, uninterrupted)
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
@@ -295,7 +301,15 @@ def test_a_full_disk_gives_a_clear_error_and_keeps_the_previous_file(tmp_path, m
     assert result.exit_code == 2
     assert "No space left on device" in result.output
     assert out.read_bytes() == before  # the previous complete file is intact
-    assert [p.name for p in tmp_path.iterdir()] == ["x.nc"]  # no temporary left
+    # no temporary left; the finished run kept in a checkpoint, to be written elsewhere
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.nc", "x.nc.checkpoint"]
+    assert "granchain run --resume" in result.output
+    monkeypatch.undo()
+    other = tmp_path / "y.nc"
+    result = runner.invoke(app, ["run", "--resume", str(out) + ".checkpoint", "--out",
+                                 str(other), "-q"])
+    assert result.exit_code == 0 and gc.load(other).status == "completed"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.nc", "y.nc"]
 
 
 def test_an_ignored_signal_stays_ignored(monkeypatch):

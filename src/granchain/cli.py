@@ -73,8 +73,9 @@ def run(
     out: Annotated[Path | None, typer.Option(
         "--out", "-o", help="Result file (NetCDF4/HDF5) [default: run.nc, or the one the "
         "checkpoint names].")] = None,
-    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing result file.")]
-    = False,
+    force: Annotated[bool, typer.Option(
+        "--force", help="Replace an existing result file, or a checkpoint file that is not "
+        "this run's.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
     resume: Annotated[Path | None, typer.Option(
         "--resume", help="Continue the run saved in this checkpoint.")] = None,
@@ -89,9 +90,10 @@ def run(
 ):
     import signal
 
-    from .integrate import Simulation, check_resources
-    from .result import remove_stale_temporaries
+    from .files import WriterLock, remove_stale_temporaries
+    from .integrate import Simulation, _signals_deferred, check_resources, checkpoint_run_id
 
+    locks: list[WriterLock] = []
     try:
         if resume is not None:
             if config is not None or set_:
@@ -102,7 +104,7 @@ def run(
             if out is None:
                 _fail("the checkpoint names no result file; pass --out")
             checkpoint = checkpoint or resume
-            force = True  # the file, if any, is this run's own
+            run_id = sim.run_id
         else:
             overrides = list(set_ or []) + ([f"run.threads={threads}"] if threads else [])
             with warnings.catch_warnings(record=True) as caught:
@@ -111,41 +113,59 @@ def run(
             for message in dict.fromkeys(str(w.message) for w in caught):
                 typer.echo(f"granchain: warning: {message}", err=True)
             out = out or Path("run.nc")
-            if out.exists() and not force:
-                _fail(f"output file '{out}' exists; pass --force to overwrite it")
-            if not out.parent.exists():
-                _fail(f"output directory '{out.parent}' does not exist")
+            run_id = None
+        checkpoint = checkpoint or out.with_name(out.name + ".checkpoint")
+        locks = _lock_outputs(out, checkpoint, resume)
+        replace_out, claim_checkpoint = _check_outputs(out, checkpoint, force, run_id, resume)
+        if resume is None:
             check_resources(cfg.chain, cfg.run, out.parent)
             sim = Simulation(cfg.chain, cfg.run)
+        if claim_checkpoint:
+            sim.claim_checkpoint(checkpoint)
+        sim.out = str(out.absolute())
+        for path in (out, checkpoint):
+            remove_stale_temporaries(path)
+
+        chain, settings = sim.chain, sim.run
+        typer.echo(f"granchain {__version__}: N={chain.n}, k={chain.stiffness:g} N/m, "
+                   f"delta0={chain.delta0:g} m, r={chain.traction_ratio:g}, "
+                   f"{settings.integrator} dt={settings.dt:g} s to t_end={settings.t_end:g} s"
+                   f" (c_s = {chain.sound_speed:.2f} m/s)"
+                   + (f", resumed at t = {sim.step_no * settings.dt:.6g} s" if resume else ""),
+                   err=True)
+
+        state = sim.advance(progress=not quiet, checkpoint=checkpoint,
+                            checkpoint_every=checkpoint_every,
+                            signals=(signal.SIGINT, signal.SIGTERM))
+        if state == "interrupted":
+            if sim.checkpoint_error:
+                _fail(f"{sim.message}; {sim.checkpoint_error}: the run's state is lost", 1)
+            typer.echo(f"granchain: {sim.message}; checkpoint written to {checkpoint}\n"
+                       f"resume with: granchain run --resume {checkpoint}", err=True)
+            raise typer.Exit(130)
+        result = sim.result()
+        # the final write and the checkpoint's removal are not interrupted: a signal then
+        # takes effect once the result is complete
+        with _signals_deferred((signal.SIGINT, signal.SIGTERM)) as received:
+            error = None
+            try:
+                result.save(out, overwrite=replace_out)
+            except FileExistsError:
+                error = f"'{out}' appeared during the run and is not replaced (--force)"
+            except OSError as err:
+                error = f"cannot write '{out}': {err.strerror or err}"
+            if error is not None:
+                if sim._try_checkpoint(checkpoint, warn=False):
+                    _fail(f"{error}; the run is kept in {checkpoint}: write it with "
+                          f"granchain run --resume {checkpoint} --out OTHER.nc")
+                _fail(f"{error}; {sim.checkpoint_error}")
+            if checkpoint_run_id(checkpoint) == sim.run_id:
+                checkpoint.unlink()
     except ConfigError as err:
         _fail(str(err))
-    checkpoint = checkpoint or out.with_name(out.name + ".checkpoint")
-    sim.out = str(out)
-    for path in (out, checkpoint):
-        remove_stale_temporaries(path)
-
-    chain, settings = sim.chain, sim.run
-    typer.echo(f"granchain {__version__}: N={chain.n}, k={chain.stiffness:g} N/m, "
-               f"delta0={chain.delta0:g} m, r={chain.traction_ratio:g}, "
-               f"{settings.integrator} dt={settings.dt:g} s to t_end={settings.t_end:g} s "
-               f"(c_s = {chain.sound_speed:.2f} m/s)"
-               + (f", resumed at t = {sim.step_no * settings.dt:.6g} s" if resume else ""),
-               err=True)
-
-    state = sim.advance(progress=not quiet, checkpoint=checkpoint,
-                        checkpoint_every=checkpoint_every,
-                        signals=(signal.SIGINT, signal.SIGTERM))
-    if state == "interrupted":
-        typer.echo(f"granchain: {sim.message}; checkpoint written to {checkpoint}\n"
-                   f"resume with: granchain run --resume {checkpoint}", err=True)
-        raise typer.Exit(130)
-    result = sim.result()
-    try:
-        result.save(out)
-    except OSError as err:
-        _fail(f"cannot write '{out}': {err.strerror or err}; the checkpoint {checkpoint} "
-              "is kept" if checkpoint.exists() else f"cannot write '{out}': {err}")
-    checkpoint.unlink(missing_ok=True)
+    finally:
+        for lock in locks:
+            lock.release()
     s = result.summary()
     lines = [
         f"status              {s['status']}" + ("" if s["status"] == "completed"
@@ -159,8 +179,79 @@ def run(
         f"written             {out}",
     ]
     typer.echo("\n".join(lines))
+    if received:
+        typer.echo("granchain: interrupted during the final write; the result is complete",
+                   err=True)
+        raise typer.Exit(130)
     if s["status"] == "failed":
         raise typer.Exit(1)
+
+
+def _lock_outputs(out: Path, checkpoint: Path, resume: Path | None) -> list:
+    """Locks on the result and checkpoint paths, once they are known to be two files in
+    writable directories: one run writes them at a time."""
+    from .files import WriterLock, check_writable_directory, same_file
+
+    if resume is not None and same_file(out, resume):
+        raise ConfigError(f"--out '{out}' is the checkpoint being resumed; give the result "
+                          "another path")
+    if same_file(out, checkpoint):
+        raise ConfigError(f"--out and --checkpoint name the same file '{out}'; give the "
+                          "checkpoint another path")
+    for path, what in ((out, "output"), (checkpoint, "checkpoint")):
+        if path.is_dir():
+            raise ConfigError(f"{what} path '{path}' is a directory; give a file name")
+    for path, what in ((out, "output"), (checkpoint, "checkpoint")):
+        problem = check_writable_directory(path, what)
+        if problem:
+            raise ConfigError(problem)
+    locks = []
+    try:
+        for path in (out, checkpoint):
+            try:
+                locks.append(WriterLock(path).acquire())
+            except WriterLock.Locked as held:
+                raise ConfigError(f"another granchain run (pid {held}) is writing '{path}'; "
+                                  "wait for it to finish or choose another --out") from None
+    except BaseException:
+        for lock in locks:
+            lock.release()
+        raise
+    return locks
+
+
+def _check_outputs(out: Path, checkpoint: Path, force: bool, run_id: str | None,
+                   resume: Path | None) -> tuple[bool, bool]:
+    """Refuse paths this run may not write; return whether the result may replace an
+    existing file and whether the checkpoint may replace one that is not this run's.
+
+    A run replaces only what it created: its own result and checkpoint (those of the
+    checkpoint it resumes), and other files only with --force."""
+    from .files import same_file
+    from .integrate import checkpoint_run_id
+    from .result import stored_run_id
+
+
+    replace_out = False
+    if out.exists() or out.is_symlink():
+        ours = run_id is not None and stored_run_id(out) == run_id
+        if not (ours or force):
+            raise ConfigError(f"output file '{out}' exists; pass --force to overwrite it")
+        replace_out = True
+    claim = False
+    if checkpoint.exists() or checkpoint.is_symlink():
+        ours = (resume is not None and same_file(checkpoint, resume)) or (
+            run_id is not None and checkpoint_run_id(checkpoint) == run_id)
+        if not ours and not force:
+            if checkpoint_run_id(checkpoint) is not None:
+                raise ConfigError(f"checkpoint '{checkpoint}' of another run exists: resume "
+                                  f"it with granchain run --resume {checkpoint}, choose "
+                                  "another --out or --checkpoint, or pass --force to "
+                                  "replace it")
+            raise ConfigError(f"'{checkpoint}' exists and is not a checkpoint of this run; "
+                              "choose another --checkpoint or pass --force to replace it")
+        claim = not ours
+    return replace_out, claim
 
 
 @app.command(help="Rerun the whole paper (Hascoet, Herrmann & Loreto): every simulation, "
@@ -173,12 +264,17 @@ def reproduce(
                                         "(N=400, every time scaled by 0.2).")] = False,
     workers: Annotated[int, typer.Option("--workers", help="Processes for the independent "
                                          "runs.", min=1)] = 2,
+    force: Annotated[bool, typer.Option("--force", help="Write into a non-empty directory "
+                                        "that holds no reproduction, replacing files there "
+                                        "that are not granchain results.")] = False,
 ):
     from .reproduce import reproduce as run_reproduction
 
-    if out.exists() and not out.is_dir():
-        _fail(f"--out '{out}' exists and is not a directory")
-    run_reproduction(out, quick=quick, workers=workers, log=lambda m: typer.echo(m, err=True))
+    try:
+        run_reproduction(out, quick=quick, workers=workers, force=force,
+                         log=lambda m: typer.echo(m, err=True))
+    except ConfigError as err:
+        _fail(str(err))
 
 
 @app.command(help="Run a parameter sweep on Dask into one Zarr store (see granchain.sweep "
@@ -200,8 +296,12 @@ def sweep(
     = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
 ):
+    import signal
+
     from .sweep import load_sweep, run_sweep
 
+    # SIGTERM ends a sweep as Ctrl-C does: finished points kept, the resume command said
+    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         spec = load_sweep(sweep_file)
         counts = run_sweep(spec, out, scheduler=scheduler, workers=workers, resume=resume,
@@ -213,6 +313,8 @@ def sweep(
         typer.echo(f"granchain: sweep interrupted; finished points are in {out}; "
                    f"continue with: granchain sweep {sweep_file} --out {out} --resume", err=True)
         raise typer.Exit(130) from None
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     typer.echo(f"{counts['done']} points in {out}, {counts['failed']} not completed")
 
 

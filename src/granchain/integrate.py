@@ -7,11 +7,14 @@ progress update); samples of the energy and the front are taken inside it.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
 import signal
+import sys
 import time
+import uuid
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache
@@ -20,13 +23,14 @@ from typing import Any
 
 import numpy as np
 
-from ._kernels import steppers
+from ._kernels import KERNEL_DIGEST, steppers
 from ._kernels.forces import accelerations
 from ._kernels.observe import FIELDS, N_FIELDS
 from ._version import __version__
 from .config import Chain, Config, Run, check_compatible
 from .errors import ConfigError
-from .result import Result, atomic_write, build_dataset
+from .files import atomic_write
+from .result import Result, build_dataset
 
 #: Time a compiled segment runs between two returns to Python (progress, Ctrl-C) [s].
 SEGMENT_WALL_TIME = 0.25
@@ -283,6 +287,9 @@ class Simulation:
         self.snap_t, self.snap_u, self.snap_v = [], [], []
         self.contact_t, self.contacts = [], []
         self.run_s, self.compile_s = 0.0, 0.0
+        self.run_id = uuid.uuid4().hex  # names this run in its checkpoints and result
+        self._own_checkpoints: set[str] = set()
+        self.checkpoint_error: str | None = None
         self._setup_schedule()
         self._compile()
         law = self.law
@@ -411,7 +418,7 @@ class Simulation:
                 self._record(step_no)
                 if checkpoint is not None and time.perf_counter() - last_checkpoint \
                         >= checkpoint_every and self.step_no < n_total:
-                    self.save_checkpoint(checkpoint)
+                    self._try_checkpoint(checkpoint, warn=True)
                     last_checkpoint = time.perf_counter()
             else:
                 self.state, self.message = "completed", "completed"
@@ -420,7 +427,7 @@ class Simulation:
             self.message = (f"interrupted at step {self.step_no} "
                             f"(t = {self.step_no * dt:.6g} s)")
             if checkpoint is not None:
-                self.save_checkpoint(checkpoint)
+                self._try_checkpoint(checkpoint, warn=False)
         finally:
             if bar is not None:
                 bar.close()
@@ -436,6 +443,7 @@ class Simulation:
             "window_threshold_m": self.window_threshold,
             "dt_stability_limit": min(2.0, self.spec.stability) / chain.omega_max,
             "granchain_version": __version__,
+            "kernel_digest": KERNEL_DIGEST,
         }
         snaps = (np.array(self.snap_t), np.array(self.snap_u).reshape(-1, n),
                  np.array(self.snap_v).reshape(-1, n))
@@ -447,14 +455,48 @@ class Simulation:
         data = build_dataset(chain, run, self.samples[:self.n_samples], FIELDS, snaps=snaps,
                              contacts=contact_map, status=state, message=self.message,
                              diagnostics=diagnostics)
+        data.attrs["run_id"] = self.run_id
         return Result(data)
 
     # -- checkpoints
-    def save_checkpoint(self, path) -> Path:
-        """Write the complete state atomically (temporary file, fsync, rename)."""
+    def _try_checkpoint(self, path, *, warn: bool) -> bool:
+        """save_checkpoint, a failure of which does not end the run: it is kept in
+        ``checkpoint_error`` and, with ``warn``, reported once on stderr."""
+        try:
+            self.save_checkpoint(path)
+        except (OSError, FileExistsError) as err:
+            message = f"cannot write checkpoint '{path}': {getattr(err, 'strerror', None) or err}"
+            if warn and self.checkpoint_error is None:
+                print(f"granchain: warning: {message}; the run goes on", file=sys.stderr)
+            self.checkpoint_error = message
+            return False
+        self.checkpoint_error = None
+        return True
+
+    def owns_checkpoint(self, path) -> bool:
+        """Whether ``path`` is absent or holds a checkpoint of this run (written by it, or
+        the one it was resumed from): the only files its checkpoints may replace."""
         path = Path(path)
+        if not path.exists():
+            return True
+        if str(path.resolve()) in self._own_checkpoints:
+            return True
+        return checkpoint_run_id(path) == self.run_id
+
+    def claim_checkpoint(self, path) -> None:
+        """Let this run's checkpoints replace what ``path`` holds (the CLI's --force)."""
+        self._own_checkpoints.add(str(Path(path).resolve()))
+
+    def save_checkpoint(self, path, *, overwrite: bool = False) -> Path:
+        """Write the complete state atomically (temporary file, fsync, rename), with a
+        SHA-256 of its contents. A file at ``path`` that is not this run's checkpoint is
+        replaced only with ``overwrite`` (FileExistsError otherwise)."""
+        path = Path(path)
+        if not overwrite and not self.owns_checkpoint(path):
+            raise FileExistsError(f"'{path}' exists and is not a checkpoint of this run")
         meta = {"format": CHECKPOINT_FORMAT, "format_version": CHECKPOINT_VERSION,
-                "granchain_version": __version__,
+                "granchain_version": __version__, "kernel_digest": KERNEL_DIGEST,
+                "run_id": self.run_id,
                 "config": Config(chain=self.chain, run=self.run).as_dict(),
                 "step": self.step_no, "active": self.active, "n_samples": self.n_samples,
                 "window_threshold": self.window_threshold,
@@ -465,41 +507,34 @@ class Simulation:
             "meta": np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
             "y": self.y, "work": self.work, "obs": self.obs,
             "samples": self.samples[:self.n_samples],
-            "snap_t": np.array(self.snap_t), "snap_u": np.array(self.snap_u).reshape(-1, n),
-            "snap_v": np.array(self.snap_v).reshape(-1, n),
-            "contact_t": np.array(self.contact_t),
+            "snap_t": np.array(self.snap_t, dtype=np.float64),
+            "snap_u": np.array(self.snap_u, dtype=np.float64).reshape(-1, n),
+            "snap_v": np.array(self.snap_v, dtype=np.float64).reshape(-1, n),
+            "contact_t": np.array(self.contact_t, dtype=np.float64),
             "contacts": np.array(self.contacts, dtype=np.int8).reshape(-1, self.n_contacts),
         }
+        arrays["sha256"] = np.frombuffer(checkpoint_digest(arrays).encode(), dtype=np.uint8)
+
         def write(tmp):
             with open(tmp, "wb") as fh:
                 np.savez(fh, **arrays)
 
-        return atomic_write(path, write)
+        atomic_write(path, write)
+        self._own_checkpoints.add(str(path.resolve()))
+        return path
 
     @classmethod
     def from_checkpoint(cls, path, threads: int | None = None) -> Simulation:
         """Resume a run from a checkpoint written by :meth:`save_checkpoint`.
 
+        A checkpoint is untrusted input: its digest, every field's presence, dtype,
+        shape and range, and its agreement with its own configuration are checked
+        before any of it reaches compiled code (ConfigError, one line, otherwise).
         ``threads`` may differ from the original run's: the result is the same to the bit.
         """
         path = Path(path)
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                meta = json.loads(bytes(z["meta"]).decode())
-                arrays = {k: z[k] for k in z.files if k != "meta"}
-        except FileNotFoundError:
-            raise ConfigError(f"checkpoint '{path}' does not exist") from None
-        except Exception:
-            raise ConfigError(f"'{path}' is not a readable granchain checkpoint "
-                              "(corrupt or another kind of file)") from None
-        if meta.get("format") != CHECKPOINT_FORMAT:
-            raise ConfigError(f"'{path}' is not a granchain checkpoint")
-        if meta.get("format_version") != CHECKPOINT_VERSION:
-            raise ConfigError(f"checkpoint '{path}' has format version "
-                              f"{meta.get('format_version')}; this granchain reads "
-                              f"{CHECKPOINT_VERSION}")
-        chain = Chain(**meta["config"]["chain"])
-        run = Run(**meta["config"]["run"])
+        meta, arrays = read_checkpoint(path)
+        chain, run = _checkpoint_config(path, meta)
         if threads is not None:
             run = run.model_copy(update={"threads": int(threads)})
         self = cls.__new__(cls)
@@ -510,18 +545,20 @@ class Simulation:
         self.mass = np.full(n, chain.mass)
         self.inv_mass = 1.0 / self.mass
         self.stride = int(round(run.sample_every / run.dt))
-        expected = (steppers.STATE_ROWS[self.spec.kernel], n)
-        if arrays["y"].shape != expected:
-            raise ConfigError(f"checkpoint '{path}' is corrupt: state of shape "
-                              f"{arrays['y'].shape}, expected {expected}")
+        self.n_contacts = min(run.contacts_first, n - 1)
+        _check_checkpoint_state(path, meta, arrays, self)
+        if meta["kernel_digest"] != KERNEL_DIGEST:
+            print(f"granchain: warning: checkpoint '{path}' was written by other kernels "
+                  f"(granchain {meta['granchain_version']}); the resumed result will not be "
+                  "bit-identical to an uninterrupted run", file=sys.stderr)
         self.y = np.ascontiguousarray(arrays["y"])
         self.work = np.ascontiguousarray(arrays["work"])
         self.obs = arrays["obs"].copy()
         self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
         self.samples[:meta["n_samples"]] = arrays["samples"]
-        self.step_no, self.active = int(meta["step"]), int(meta["active"])
+        self.step_no, self.active = meta["step"], meta["active"]
         self.window_threshold = float(meta["window_threshold"])
-        self.n_samples, self.bead_steps = int(meta["n_samples"]), int(meta["bead_steps"])
+        self.n_samples, self.bead_steps = meta["n_samples"], meta["bead_steps"]
         self.run_s, self.compile_s = float(meta["run_s"]), float(meta["compile_s"])
         self.state, self.message = "interrupted", "resumed"
         self.snap_t = list(arrays["snap_t"])
@@ -529,10 +566,185 @@ class Simulation:
         self.snap_v = list(arrays["snap_v"])
         self.contact_t = list(arrays["contact_t"])
         self.contacts = list(arrays["contacts"])
-        self.out = meta.get("out")
+        self.out = meta["out"]
+        self.run_id = meta["run_id"]
+        self._own_checkpoints = {str(path.resolve())}
+        self.checkpoint_error = None
         self._setup_schedule()
         self._compile()
         return self
+
+
+CHECKPOINT_ARRAYS = {"meta": np.uint8, "sha256": np.uint8, "y": np.float64,
+                     "work": np.float64, "obs": np.float64, "samples": np.float64,
+                     "snap_t": np.float64, "snap_u": np.float64, "snap_v": np.float64,
+                     "contact_t": np.float64, "contacts": np.int8}
+CHECKPOINT_META = {"format": str, "format_version": int, "granchain_version": str,
+                   "kernel_digest": str, "run_id": str, "config": dict, "step": int,
+                   "active": int, "n_samples": int, "window_threshold": float,
+                   "bead_steps": int, "run_s": float, "compile_s": float,
+                   "out": (str, type(None))}
+
+
+def checkpoint_digest(arrays: dict[str, np.ndarray]) -> str:
+    """SHA-256 of a checkpoint's arrays (names, dtypes, shapes and bytes), "sha256" aside."""
+    digest = hashlib.sha256()
+    for name in sorted(arrays):
+        if name == "sha256":
+            continue
+        a = np.ascontiguousarray(arrays[name])
+        digest.update(f"{name}:{a.dtype.str}:{a.shape};".encode())
+        digest.update(a.tobytes())
+    return digest.hexdigest()
+
+
+def _corrupt(path, why: str) -> ConfigError:
+    return ConfigError(f"checkpoint '{path}' is corrupt or not granchain's: {why}")
+
+
+def read_checkpoint(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
+    """The meta record and arrays of a checkpoint, with its structure and digest checked
+    (no pickles, exactly the expected arrays and fields, each of its type)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except FileNotFoundError:
+        raise ConfigError(f"checkpoint '{path}' does not exist") from None
+    except IsADirectoryError:
+        raise ConfigError(f"checkpoint '{path}' is a directory") from None
+    except Exception:
+        raise ConfigError(f"'{path}' is not a readable granchain checkpoint "
+                          "(corrupt or another kind of file)") from None
+    if not isinstance(arrays, dict) or "meta" not in arrays:
+        raise ConfigError(f"'{path}' is not a readable granchain checkpoint "
+                          "(corrupt or another kind of file)")
+    missing = sorted(set(CHECKPOINT_ARRAYS) - set(arrays))
+    extra = sorted(set(arrays) - set(CHECKPOINT_ARRAYS))
+    try:
+        meta = json.loads(bytes(arrays["meta"].astype(np.uint8, copy=False)).decode())
+    except Exception:
+        raise _corrupt(path, "its meta record is not JSON") from None
+    if not isinstance(meta, dict) or meta.get("format") != CHECKPOINT_FORMAT:
+        raise ConfigError(f"'{path}' is not a granchain checkpoint")
+    if meta.get("format_version") != CHECKPOINT_VERSION:
+        raise ConfigError(f"checkpoint '{path}' has format version "
+                          f"{_shown(meta.get('format_version'))}; this granchain reads "
+                          f"{CHECKPOINT_VERSION}")
+    if missing or extra:
+        raise _corrupt(path, ", ".join(
+            ([f"missing {', '.join(missing)}"] if missing else [])
+            + ([f"unexpected {', '.join(_shown(e) for e in extra)}"] if extra else [])))
+    for name, dtype in CHECKPOINT_ARRAYS.items():
+        if arrays[name].dtype != dtype:
+            raise _corrupt(path, f"{name} has dtype {arrays[name].dtype}, expected "
+                           f"{np.dtype(dtype)}")
+    if arrays["meta"].ndim != 1 or arrays["sha256"].shape != (64,):
+        raise _corrupt(path, "its meta record or digest is not a byte string")
+    stored = bytes(arrays["sha256"]).decode(errors="replace")
+    if stored != checkpoint_digest(arrays):
+        raise _corrupt(path, "its SHA-256 does not match its contents (damaged)")
+    missing = sorted(set(CHECKPOINT_META) - set(meta))
+    extra = sorted(set(meta) - set(CHECKPOINT_META))
+    if missing or extra:
+        raise _corrupt(path, "meta record " + ", ".join(
+            ([f"missing {', '.join(missing)}"] if missing else [])
+            + ([f"unexpected {', '.join(_shown(e) for e in extra)}"] if extra else [])))
+    for key, kind in CHECKPOINT_META.items():
+        value = meta[key]
+        ok = isinstance(value, kind) and not isinstance(value, bool)
+        if kind is float:
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool) \
+                and math.isfinite(value) and value >= 0
+        if not ok:
+            raise _corrupt(path, f"meta field {key} = {_shown(value)} is not of its type")
+    return meta, arrays
+
+
+def _shown(value) -> str:
+    from .config import shown
+
+    return shown(value)
+
+
+def _checkpoint_config(path, meta) -> tuple[Chain, Run]:
+    from .config import config_from_dict
+
+    config = meta["config"]
+    if set(config) != {"chain", "run"} or not all(isinstance(v, dict) for v in config.values()):
+        raise _corrupt(path, "its configuration is not {chain, run}")
+    try:
+        cfg = config_from_dict(config)
+    except ConfigError as err:
+        raise _corrupt(path, f"its configuration is invalid: {err}") from None
+    return cfg.chain, cfg.run
+
+
+def _check_checkpoint_state(path, meta, arrays, sim: Simulation) -> None:
+    """Every array's shape, every count's range, and their agreement with the run."""
+    run, n = sim.run, sim.chain.n
+
+    def need(condition, why):
+        if not condition:
+            raise _corrupt(path, why)
+
+    need(len(meta["run_id"]) == 32 and all(c in "0123456789abcdef" for c in meta["run_id"]),
+         "run_id is not 32 hexadecimal digits")
+    step, n_samples, active = meta["step"], meta["n_samples"], meta["active"]
+    need(0 <= step <= run.n_steps, f"step {step} outside [0, {run.n_steps}]")
+    need(n_samples == step // sim.stride + 1,
+         f"n_samples {n_samples} disagrees with step {step} (expected "
+         f"{step // sim.stride + 1})")
+    need(sim.lo <= active <= n, f"active {active} outside [{sim.lo}, {n}]")
+    need(0 <= meta["bead_steps"] <= n * max(step, 1), "bead_steps out of range")
+    need(meta["out"] is None or (meta["out"] and "\0" not in meta["out"]),
+         "out is not a path")
+    shapes = {"y": (steppers.STATE_ROWS[sim.spec.kernel], n),
+              "work": (steppers.WORK_ROWS[sim.spec.kernel], n),
+              "obs": (4,), "samples": (n_samples, N_FIELDS)}
+    snap_steps = sorted(s for s in set(_steps_of(run.snapshot_times, run.dt)) if s <= step)
+    shapes.update(snap_t=(len(snap_steps),), snap_u=(len(snap_steps), n),
+                  snap_v=(len(snap_steps), n))
+    if run.record_contacts:
+        contact_stride = int(round(run.contacts_every / run.dt))
+        n_maps = step // contact_stride
+    else:
+        n_maps = 0
+    shapes.update(contact_t=(n_maps,), contacts=(n_maps, sim.n_contacts))
+    for name, shape in shapes.items():
+        need(arrays[name].shape == shape,
+             f"{name} has shape {arrays[name].shape}, expected {shape}")
+    # (samples may hold NaN: a front centroid with no front; their times are checked below)
+    for name in ("y", "work", "obs", "snap_t", "snap_u", "snap_v", "contact_t"):
+        need(np.isfinite(arrays[name]).all(), f"{name} holds non-finite values")
+    need(np.array_equal(arrays["snap_t"], np.array(snap_steps, dtype=np.float64) * run.dt),
+         "snapshot times disagree with the configuration")
+    need(((arrays["contacts"] == 0) | (arrays["contacts"] == 1)).all(),
+         "the contact map holds values other than 0 and 1")
+    expected = np.array([run.front_threshold, run.leading_threshold, run.max_energy_error])
+    need(np.array_equal(arrays["obs"][1:], expected),
+         "observation thresholds disagree with the configuration")
+    samples = arrays["samples"]
+    need(np.array_equal(samples[:, 0], np.arange(n_samples) * sim.stride * run.dt),
+         "sample times disagree with the configuration")
+    for col, name in enumerate(FIELDS):
+        if name in ("front_index", "front_width", "leading_index"):  # stored as integers
+            column = samples[:, col]
+            need(np.isfinite(column).all() and (column == np.round(column)).all()
+                 and (column >= -1).all() and (column <= n).all(),
+                 f"samples of {name} are not bead counts in [-1, {n}]")
+        elif name != "front_centroid":  # NaN there while no front exists
+            need(np.isfinite(samples[:, col]).all(), f"samples of {name} are not finite")
+
+
+def checkpoint_run_id(path) -> str | None:
+    """The run id a checkpoint file names (None: not a readable granchain checkpoint)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(bytes(z["meta"]).decode())
+        run_id = meta.get("run_id")
+        return run_id if isinstance(run_id, str) else None
+    except Exception:
+        return None
 
 
 @contextmanager
