@@ -80,17 +80,18 @@ def test_store_holds_every_point_equal_to_a_serial_run_and_resume_runs_only_miss
 
 
 def test_a_failing_point_is_recorded_and_the_others_go_on(cluster, tmp_path):
+    # (an invalid point fails the whole sweep before it starts: test_sweep_store)
     text = SWEEP.replace('points = [{"run.integrator" = "verlet"}, {"run.integrator" = '
-                         '"gear5"}]', 'points = [{"run.dt" = 1e-8}, {"run.dt" = 1e-4, '
-                         '"run.sample_every" = 1e-4}]')
+                         '"gear5"}]', 'points = [{"run.max_energy_error" = 1e-3}, '
+                         '{"run.max_energy_error" = 1e-14}]')
     spec = parse_sweep(text)
     run_sweep(spec, tmp_path / "s.zarr", scheduler=cluster.scheduler_address,
               progress=False, log=lambda m: None)
     ds = open_sweep(tmp_path / "s.zarr")
     status = list(ds.status.values)
-    assert status.count("completed") == 4 and status.count("invalid") == 4
-    bad = [str(m) for m, s in zip(ds.message.values, status, strict=True) if s == "invalid"]
-    assert all("stability limit" in m for m in bad)
+    assert status.count("completed") == 4 and status.count("failed") == 4
+    bad = [str(m) for m, s in zip(ds.message.values, status, strict=True) if s == "failed"]
+    assert all("relative energy error" in m for m in bad)
 
 
 def test_a_worker_killed_mid_sweep_is_replaced_and_no_point_is_lost(tmp_path):

@@ -21,11 +21,11 @@ version. Scalars per point (SI units): see :data:`SCALARS`.
 from __future__ import annotations
 
 import copy
+import hashlib
 import itertools
 import json
 import math
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
-from .config import SECTIONS, apply_overrides, config_from_dict
+from .config import SECTIONS, apply_overrides, config_from_dict, parse_toml, shown
 from .errors import ConfigError
 
 #: name -> (long_name, units) of the scalars kept for every point
@@ -51,6 +51,8 @@ SCALARS = {
 }
 STATUS_WIDTH, MESSAGE_WIDTH = 24, 400
 PENDING = ""
+#: 2: one chunk per point, and a per-point SHA-256 written after the point's data
+STORE_FORMAT = 2
 KEEP_OPTIONS = ("series", "snapshots")
 
 
@@ -72,10 +74,7 @@ def _check_key(key: str) -> None:
 
 
 def parse_sweep(text: str, name: str = "<sweep>") -> SweepSpec:
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"malformed TOML in '{name}': {err}") from None
+    data = parse_toml(text, name)
     sweep = data.pop("sweep", None)
     if not isinstance(sweep, dict):
         raise ConfigError(f"'{name}' has no [sweep] section (grid and/or points)")
@@ -92,6 +91,11 @@ def parse_sweep(text: str, name: str = "<sweep>") -> SweepSpec:
         _check_key(key)
         if not isinstance(values, list) or not values:
             raise ConfigError(f"invalid [sweep] grid '{key}': expected a non-empty list")
+        texts = [json.dumps(v, sort_keys=True) for v in values]
+        repeated = sorted({t for t in texts if texts.count(t) > 1})
+        if repeated:
+            raise ConfigError(f"invalid [sweep] grid '{key}': {shown(repeated[0])[1:-1]} "
+                              "is listed more than once (each point would run twice)")
     for p in points:
         if not isinstance(p, dict):
             raise ConfigError("invalid [sweep] points: each point is a table of key = value")
@@ -104,7 +108,7 @@ def parse_sweep(text: str, name: str = "<sweep>") -> SweepSpec:
         if k not in KEEP_OPTIONS:
             raise ConfigError(f"invalid [sweep] keep entry '{k}': allowed {KEEP_OPTIONS}")
     retries = sweep.get("retries", 2)
-    if not isinstance(retries, int) or retries < 0:
+    if isinstance(retries, bool) or not isinstance(retries, int) or retries < 0:
         raise ConfigError(f"invalid [sweep] retries = {retries!r}: an integer >= 0")
     swept_keys = set(grid) | {k for p in points for k in p}
     if "series" in keep and swept_keys & {"run.t_end", "run.dt", "run.sample_every"}:
@@ -116,6 +120,17 @@ def parse_sweep(text: str, name: str = "<sweep>") -> SweepSpec:
     combos = [dict(zip(grid, values, strict=True))
               for values in itertools.product(*grid.values())] if grid else [{}]
     expanded = [{**g, **p} for g in combos for p in (points or [{}])]
+    seen: dict[str, int] = {}
+    for i, point in enumerate(expanded):
+        key = json.dumps(point, sort_keys=True)
+        if key in seen:
+            raise ConfigError(f"[sweep] points {seen[key]} and {i} are the same point "
+                              f"({shown(point)}); each would run twice")
+        seen[key] = i
+        try:  # every point is checked before a cluster starts
+            config_from_dict(_point_config(data, point))
+        except ConfigError as err:
+            raise ConfigError(f"[sweep] point {i} {shown(point, 120)}: {err}") from None
     swept = list(dict.fromkeys(k for p in expanded for k in p))
     return SweepSpec(data, expanded, keep, retries, text, swept)
 
@@ -215,26 +230,87 @@ def _template(spec: SweepSpec, first: dict | None):
             data[name] = (("point", "t_snap", "bead"), np.full((n,) + u.shape, np.nan),
                           {"units": units})
     ds = xr.Dataset(data, coords=coords)
+    data_vars = {name: list(ds[name].shape[1:]) for name in ds.data_vars}
+    ds["sha256"] = ("point", np.full(n, "", dtype="U64"),
+                    {"long_name": "SHA-256 of the point's values, written after them"})
     ds.attrs.update({"title": "granchain parameter sweep", "granchain_version": __version__,
                      "sweep_file": spec.source, "points_json": json.dumps(spec.points),
+                     "store_format": STORE_FORMAT, "point_variables": json.dumps(data_vars),
                      "Conventions": "SI units throughout"})
     return ds
 
 
-def _write_point(store: Path, index: int, result: dict, template_vars) -> None:
+def _write_template(ds, store: Path) -> None:
+    # one chunk per point: a damaged chunk damages one point, and a point is written
+    # without rewriting the others'
+    encoding = {name: {"chunks": (1,) + ds[name].shape[1:]} for name in ds.data_vars}
+    ds.to_zarr(store, mode="w-", zarr_format=2, encoding=encoding)
+
+
+def point_digest(values: dict[str, Any]) -> str:
+    """SHA-256 of one point's stored values ({variable: value as stored})."""
+    digest = hashlib.sha256()
+    for name in sorted(values):
+        a = np.asarray(values[name])
+        if a.dtype.kind == "U":
+            payload = json.dumps(a.tolist()).encode()
+        else:
+            a = np.ascontiguousarray(a, dtype=np.float64)
+            payload = a.tobytes()
+        digest.update(f"{name}:{a.shape};".encode() + payload)
+    return digest.hexdigest()
+
+
+def _write_point(store: Path, index: int, result: dict, template_vars: dict) -> None:
+    """Write every variable of one point (NaN where the result has none), then the
+    SHA-256 of what was written."""
     import xarray as xr
 
     data = {name: ("point", [result[name]]) for name in SCALARS}
     data["status"] = ("point", np.array([result["status"]], dtype=f"U{STATUS_WIDTH}"))
     data["message"] = ("point", np.array([str(result["message"])[:MESSAGE_WIDTH]],
                                          dtype=f"U{MESSAGE_WIDTH}"))
-    if "front_amplitude" in template_vars and "series" in result:
-        for name in ("front_amplitude", "front_width"):
-            data[name] = (("point", "t"), result["series"][name][None, :])
-    if "u" in template_vars and "snapshots" in result:
-        for name in ("u", "v"):
-            data[name] = (("point", "t_snap", "bead"), result["snapshots"][name][None])
-    xr.Dataset(data).to_zarr(store, region={"point": slice(index, index + 1)})
+    for group, names, dims in (("series", ("front_amplitude", "front_width"), ("t",)),
+                               ("snapshots", ("u", "v"), ("t_snap", "bead"))):
+        for name in names:
+            if name in template_vars:
+                shape = tuple(template_vars[name])
+                values = result[group][name] if group in result else np.full(shape, np.nan)
+                data[name] = (("point",) + dims, np.asarray(values, dtype=float)[None])
+    region = {"point": slice(index, index + 1)}
+    point = xr.Dataset(data)
+    point.to_zarr(store, region=region)
+    # the digest last: a point whose digest matches its values was written whole
+    stored = {name: point[name].values[0] for name in point.data_vars}
+    xr.Dataset({"sha256": ("point", np.array([point_digest(stored)], dtype="U64"))}).to_zarr(
+        store, region=region)
+
+
+def verify_points(path: str | Path) -> tuple[list[bool], int]:
+    """Per point, whether its values are readable and match the SHA-256 written after
+    them; and the store's point count. A missing, truncated or garbage chunk fails its
+    point only. ConfigError if the store itself (its metadata) cannot be read."""
+    import zarr
+
+    try:
+        group = zarr.open_group(str(path), mode="r")
+        attrs = dict(group.attrs)
+        names = list(json.loads(attrs["point_variables"]))
+        n = group["status"].shape[0]
+        arrays = {name: group[name] for name in names}
+        digests = group["sha256"]
+    except Exception as err:
+        raise ConfigError(f"'{path}' is not a readable sweep store "
+                          f"({type(err).__name__}); pass --force to start again") from None
+    ok = []
+    for i in range(n):
+        try:
+            values = {name: arrays[name][i] for name in names}
+            good = str(values["status"]) != PENDING and str(digests[i]) == point_digest(values)
+        except Exception:  # an unreadable chunk
+            good = False
+        ok.append(bool(good))
+    return ok, n
 
 
 def open_sweep(path: str | Path):
@@ -245,9 +321,25 @@ def open_sweep(path: str | Path):
     if not path.exists():
         raise ConfigError(f"sweep store '{path}' does not exist")
     try:
-        return xr.open_zarr(path).load()
+        ds = xr.open_zarr(path).load()
     except Exception as err:
-        raise ConfigError(f"'{path}' is not a readable sweep store: {err}") from None
+        raise ConfigError(f"'{path}' is not a readable sweep store, or part of it is "
+                          f"damaged ({type(err).__name__}): granchain sweep FILE --out STORE "
+                          "--resume reruns damaged points, --force starts again") from None
+    if ds.attrs.get("store_format") != STORE_FORMAT:
+        raise ConfigError(f"'{path}' was written by an older granchain (store format "
+                          f"{ds.attrs.get('store_format', 1)}, this one reads {STORE_FORMAT})")
+    names = list(json.loads(ds.attrs["point_variables"]))
+    damaged = [i for i in range(ds.sizes["point"])
+               if str(ds.status.values[i]) != PENDING and str(ds.sha256.values[i])
+               != point_digest({name: ds[name].values[i] for name in names})]
+    for i in damaged:  # a value whose digest fails is not shown as a result
+        for name in names:
+            if ds[name].dtype.kind == "f":
+                ds[name][i] = np.nan
+        ds["status"][i] = "damaged"
+        ds["message"][i] = "its stored values fail their SHA-256: rerun with --resume"
+    return ds
 
 
 def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
@@ -268,14 +360,29 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
         if not force:
             raise ConfigError(f"sweep store '{out}' exists; pass --resume to finish it or "
                               "--force to start again")
+        if not (out.is_dir() and ((out / ".zgroup").exists() or (out / "zarr.json").exists())):
+            raise ConfigError(f"'{out}' is not a Zarr store; not removing it, even with "
+                              "--force: choose another --out")
         shutil.rmtree(out)
     if resume and out.exists():
-        ds = open_sweep(out)
-        if ds.attrs.get("points_json") != json.dumps(spec.points):
+        import zarr
+
+        try:
+            attrs = dict(zarr.open_group(str(out), mode="r").attrs)
+        except Exception as err:
+            raise ConfigError(f"'{out}' is not a readable sweep store "
+                              f"({type(err).__name__}); pass --force to start again") from None
+        if attrs.get("store_format") != STORE_FORMAT:
+            raise ConfigError(f"'{out}' was written by an older granchain (no per-point "
+                              "digests); pass --force to start again")
+        if attrs.get("points_json") != json.dumps(spec.points):
             raise ConfigError(f"'{out}' holds a different sweep; resume needs the same "
                               "sweep file")
-        todo = [i for i in range(n) if str(ds.status.values[i]) == PENDING]
-        template_vars = set(ds.data_vars)
+        verified, stored_n = verify_points(out)
+        if stored_n != n:
+            raise ConfigError(f"'{out}' holds {stored_n} points, the sweep {n}")
+        todo = [i for i in range(n) if not verified[i]]
+        template_vars = json.loads(attrs["point_variables"])
     else:
         todo = list(range(n))
         template_vars = None
@@ -289,9 +396,9 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
     else:
         import os
 
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
-                               threads_per_worker=1, processes=True,
-                               dashboard_address=":0")
+        cluster = _quiet_local_cluster(LocalCluster, n_workers=workers or os.cpu_count() or 1,
+                                       threads_per_worker=1, processes=True,
+                                       dashboard_address=":0")
         client = Client(cluster)
     log(f"dask: {client.dashboard_link or 'no dashboard'} "
         f"({len(client.scheduler_info()['workers'])} workers)")
@@ -312,8 +419,9 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
                 result = {**{k: math.nan for k in SCALARS}, "status": "failed",
                           "message": f"task failed: {type(err).__name__}: {err}"}
             if template_vars is None:
-                _template(spec, result).to_zarr(out, mode="w", zarr_format=2)
-                template_vars = set(_template(spec, result).data_vars)
+                template = _template(spec, result)
+                _write_template(template, out)
+                template_vars = json.loads(template.attrs["point_variables"])
             _write_point(out, i, result, template_vars)
             counts["done"] += 1
             if result["status"] != "completed":
@@ -321,6 +429,14 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix_str(f"failures {counts['failed']}", refresh=False)
+    except BaseException:
+        # an interrupted sweep: what is written stays; the cluster's own complaints about
+        # cancelled tasks and closing connections are no news to the user
+        import logging
+
+        for name in ("distributed", "tornado", "asyncio"):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
+        raise
     finally:
         if bar is not None:
             bar.close()
@@ -328,6 +444,24 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
         if cluster is not None:
             cluster.close()
     return counts
+
+
+def _quiet_local_cluster(factory, **kwargs):
+    """A LocalCluster whose worker processes ignore SIGINT: Ctrl-C reaches the whole
+    process group, and the sweep's own process ends the workers in order. (A process
+    started with SIGINT ignored keeps it so: Python installs no KeyboardInterrupt.)"""
+    import logging
+    import signal
+    import threading
+
+    kwargs.setdefault("silence_logs", logging.ERROR)
+    if threading.current_thread() is not threading.main_thread():
+        return factory(**kwargs)
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        return factory(**kwargs)
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def summary_table(ds):

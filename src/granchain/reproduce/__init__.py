@@ -10,8 +10,26 @@ from pathlib import Path
 from .._version import __version__
 from .plan import Plan, paper_plan, quick_plan
 
+#: the file that marks a directory as a reproduction's own (its files may be replaced)
+MARKER = ".granchain-reproduce"
 
-def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print) -> dict:
+
+def claim_directory(out: Path, force: bool = False) -> None:
+    """Refuse (ConfigError) an existing, non-empty directory that holds no reproduction,
+    unless ``force``; then mark ``out`` as a reproduction's."""
+    from ..errors import ConfigError
+
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out '{out}' exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()) and not (out / MARKER).exists() and not force:
+        raise ConfigError(f"'{out}' is not empty and holds no granchain reproduction; its "
+                          "files could be overwritten: choose another --out or pass --force")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / MARKER).write_text("granchain reproduce writes here\n")
+
+
+def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
+              force: bool = False) -> dict:
     """Run every simulation of the paper (or its quick version), analyse, plot, report.
 
     Writes ``out/report.html``, ``out/summary.json``, ``out/figures/*.png|pdf`` and
@@ -24,11 +42,12 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print)
     from .execute import execute
 
     out = Path(out)
+    claim_directory(out, force)
     t0 = time.perf_counter()
     plan: Plan = quick_plan() if quick else paper_plan()
     log(f"granchain reproduce: {len(plan.runs)} simulations "
         f"({'quick' if quick else 'full size'}) into {out}/")
-    ran = execute(plan.runs, out / "data", workers=workers, log=log)
+    ran = execute(plan.runs, out / "data", workers=workers, log=log, force=force)
     log("robustness sweep (Dask)")
     from ..sweep import open_sweep, run_sweep
     from .plan import robustness_sweep

@@ -13,6 +13,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from ..config import Chain, Config, Run, check_compatible
+from ..errors import ConfigError
 from ..result import Result, load
 from .plan import RunSpec
 
@@ -23,15 +24,23 @@ def _config_of(spec: RunSpec) -> Config:
     return Config(chain=chain, run=run)
 
 
-def _is_done(spec: RunSpec, path: Path) -> bool:
+def _is_done(spec: RunSpec, path: Path, force: bool = False) -> bool:
+    """Whether ``path`` holds this run, completed, by these very kernels. A file there
+    that is no granchain result is not replaced without ``force``."""
+    from .._kernels import KERNEL_DIGEST
+
     if not path.exists():
         return False
     try:
         res = load(path)
-    except Exception:  # a foreign or damaged file: run again
-        return False
+    except ConfigError as err:
+        if force:
+            return False
+        raise ConfigError(f"{err}; reproduce would replace it: move it away or pass "
+                          "--force") from None
     stored = json.loads(res.data.attrs["config_json"])
-    return res.status == "completed" and stored == _config_of(spec).as_dict()
+    return (res.status == "completed" and stored == _config_of(spec).as_dict()
+            and res.diagnostics.get("kernel_digest") == KERNEL_DIGEST)
 
 
 def _run_one(spec: RunSpec, path: str) -> tuple[str, float]:
@@ -51,11 +60,12 @@ def cost(spec: RunSpec) -> float:
     return steps * spec.chain.get("n", 1500) * factor
 
 
-def execute(runs: list[RunSpec], data_dir: Path, workers: int = 2, log=print) -> dict:
+def execute(runs: list[RunSpec], data_dir: Path, workers: int = 2, log=print,
+            force: bool = False) -> dict:
     """Run every spec not already done; return {name: Result} and wall times."""
     data_dir.mkdir(parents=True, exist_ok=True)
     paths = {s.name: data_dir / f"{s.name}.nc" for s in runs}
-    todo = [s for s in runs if not _is_done(s, paths[s.name])]
+    todo = [s for s in runs if not _is_done(s, paths[s.name], force)]
     todo.sort(key=cost, reverse=True)
     timings: dict[str, float] = {}
     skipped = len(runs) - len(todo)
