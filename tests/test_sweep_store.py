@@ -1,0 +1,198 @@
+"""A sweep store is untrusted input: damage is found and rerun; bad sweeps fail before a
+cluster starts; a sweep killed at any moment resumes to the same store."""
+
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from granchain.errors import ConfigError
+from granchain.sweep import SCALARS, open_sweep, parse_sweep, run_point, run_sweep
+
+SWEEP = """
+[chain]
+n = 80
+[run]
+t_end = 4e-4
+integrator = "verlet"
+[sweep]
+grid = {"chain.stiffness" = [1e6, 2e6, 4e6, 8e6]}
+"""
+EXACT = [k for k in SCALARS if k != "wall_time"]
+CLI = [sys.executable, "-m", "granchain.cli"]
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    from dask.distributed import LocalCluster
+
+    c = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
+    yield c
+    c.close()
+
+
+@pytest.fixture(scope="module")
+def finished(cluster, tmp_path_factory):
+    spec = parse_sweep(SWEEP)
+    store = tmp_path_factory.mktemp("sweep") / "s.zarr"
+    run_sweep(spec, store, scheduler=cluster.scheduler_address, progress=False,
+              log=lambda m: None)
+    return spec, store, open_sweep(store)
+
+
+def same_values(a, b):
+    assert list(a.status.values) == list(b.status.values)
+    for key in EXACT:
+        np.testing.assert_array_equal(a[key].values, b[key].values, err_msg=key)
+
+
+@pytest.mark.parametrize("grid, words", [
+    ('[-1.0, 1e7]', ["point 0", "chain.stiffness"]),
+    ('["abc"]', ["point 0", "chain.stiffness", "valid number"]),
+    ('[true]', ["point 0", "valid number"]),
+    ('[1e7, 1e7]', ["more than once"]),
+])
+def test_bad_grids_fail_before_anything_starts(tmp_path, grid, words):
+    text = SWEEP.replace("[1e6, 2e6, 4e6, 8e6]", grid)
+    with pytest.raises(ConfigError) as err:
+        parse_sweep(text)
+    for word in words:
+        assert word in str(err.value)
+    sweep_file = tmp_path / "s.toml"
+    sweep_file.write_text(text)
+    p = subprocess.run(CLI + ["sweep", str(sweep_file), "--out", str(tmp_path / "s.zarr")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "dask:" not in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and not (tmp_path / "s.zarr").exists()
+
+
+def test_duplicate_points_and_boolean_retries_are_refused():
+    with pytest.raises(ConfigError, match="same point"):
+        parse_sweep(SWEEP + 'points = [{"run.dt" = 1e-8}, {"run.dt" = 1e-8}]\n')
+    with pytest.raises(ConfigError, match="retries"):
+        parse_sweep(SWEEP + "retries = true\n")
+
+
+def _damage(store, name, index, how):
+    chunk = store / name / str(index)
+    if how == "delete":
+        chunk.unlink()
+    elif how == "truncate":
+        chunk.write_bytes(chunk.read_bytes()[: len(chunk.read_bytes()) // 2])
+    else:
+        chunk.write_bytes(os.urandom(max(8, chunk.stat().st_size)))
+
+
+def test_truncated_deleted_and_garbage_chunks_are_found_and_rerun(finished, cluster,
+                                                                  tmp_path):
+    spec, store, original = finished
+    damaged = tmp_path / "d.zarr"
+    shutil.copytree(store, damaged)
+    _damage(damaged, "alpha", 1, "truncate")
+    _damage(damaged, "alpha", 2, "delete")
+    _damage(damaged, "status", 3, "garbage")
+    try:
+        shown = open_sweep(damaged)  # what a summary would show: no bogus value
+        assert all(s in ("completed", "damaged") for s in shown.status.values)
+        assert shown.status.values[2] == "damaged" and np.isnan(shown.alpha.values[2])
+    except ConfigError as err:  # or refuses the store in one line
+        assert "\n" not in str(err) and "--resume" in str(err)
+    log = []
+    counts = run_sweep(spec, damaged, scheduler=cluster.scheduler_address, resume=True,
+                       progress=False, log=log.append)
+    assert counts["done"] == 4 and "3 to run" in log[0]
+    same_values(open_sweep(damaged), original)
+
+
+@settings(max_examples=12, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(st.lists(st.tuples(st.sampled_from(["alpha", "beta", "status", "message", "sha256",
+                                           "v_f", "steps"]),
+                          st.integers(0, 3), st.sampled_from(["delete", "truncate",
+                                                              "garbage"])),
+                min_size=1, max_size=4, unique_by=lambda d: d[:2]))
+def test_fuzzed_store_damage_is_rerun_to_the_same_values(finished, cluster, tmp_path,
+                                                         damage):
+    spec, store, original = finished
+    damaged = tmp_path / f"f{random.randrange(10**9)}.zarr"
+    shutil.copytree(store, damaged)
+    for name, index, how in damage:
+        _damage(damaged, name, index, how)
+    counts = run_sweep(spec, damaged, scheduler=cluster.scheduler_address, resume=True,
+                       progress=False, log=lambda m: None)
+    assert counts["done"] == 4
+    same_values(open_sweep(damaged), original)
+    shutil.rmtree(damaged)
+
+
+def test_damaged_metadata_gives_one_line(finished, cluster, tmp_path):
+    spec, store, _ = finished
+    damaged = tmp_path / "m.zarr"
+    shutil.copytree(store, damaged)
+    (damaged / ".zmetadata").write_text("{garbage")  # the consolidated metadata read
+    with pytest.raises(ConfigError, match="not a readable sweep store") as err:
+        run_sweep(spec, damaged, scheduler=cluster.scheduler_address, resume=True,
+                  progress=False, log=lambda m: None)
+    assert "\n" not in str(err.value)
+
+
+def test_force_removes_only_a_zarr_store(tmp_path):
+    spec = parse_sweep(SWEEP)
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "thesis.tex").write_text("years of work")
+    with pytest.raises(ConfigError, match="not a Zarr store"):
+        run_sweep(spec, mine, force=True, progress=False, log=lambda m: None)
+    assert (mine / "thesis.tex").read_text() == "years of work"
+
+
+def _start(sweep_file, store, *extra):
+    return subprocess.Popen(CLI + ["sweep", str(sweep_file), "--out", str(store), "-q",
+                                   "--workers", "2", *extra], stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_an_interrupted_sweep_says_how_to_resume_without_tracebacks(tmp_path, sig):
+    sweep_file = tmp_path / "s.toml"
+    sweep_file.write_text(SWEEP.replace("n = 80", "n = 1500").replace("4e-4", "6e-3"))
+    proc = _start(sweep_file, tmp_path / "s.zarr")
+    while "dask:" not in proc.stderr.readline():
+        pass
+    time.sleep(2.0)
+    os.killpg(proc.pid, sig)  # as Ctrl-C in a terminal: the whole process group
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "--resume" in err and "Traceback" not in err and len(err.splitlines()) <= 2, err
+
+
+def test_a_sweep_killed_anywhere_resumes_to_the_serial_values(tmp_path):
+    text = SWEEP.replace("n = 80", "n = 1000").replace("4e-4", "4e-3")
+    sweep_file = tmp_path / "s.toml"
+    sweep_file.write_text(text)
+    store = tmp_path / "s.zarr"
+    rng = random.Random(3)
+    for attempt in range(3):  # two SIGKILLs of everything, then run to the end
+        proc = _start(sweep_file, store, *(["--resume"] if store.exists() else []))
+        try:
+            proc.wait(timeout=rng.uniform(4.0, 9.0) if attempt < 2 else 300)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 0, proc.stderr.read()
+    spec = parse_sweep(text)
+    ds = open_sweep(store)
+    assert list(ds.status.values) == ["completed"] * 4
+    for i, point in enumerate(spec.points):
+        serial = run_point(spec.base, point)
+        for key in EXACT:
+            assert ds[key].values[i] == serial[key] or (np.isnan(ds[key].values[i])
+                                                        and np.isnan(serial[key])), key
