@@ -36,8 +36,9 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
     ``out/data/*.nc`` (the result behind every figure). Returns the summary.
     """
     from .. import figures
+    from ..errors import ConfigError
     from ..figures.common import save
-    from ..result import atomic_write
+    from ..files import atomic_write
     from . import report, summary
     from .execute import execute
 
@@ -54,8 +55,14 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
 
     store = out / "data" / "robustness.zarr"
     spec = robustness_sweep(plan)
-    run_sweep(spec, store, workers=workers, resume=store.exists(), progress=False,
-              log=lambda m: log(f"  {m}"))
+    try:
+        run_sweep(spec, store, workers=workers, resume=store.exists(), progress=False,
+                  log=lambda m: log(f"  {m}"))
+    except ConfigError:  # a store of another sweep or of an older granchain
+        if not force:
+            raise
+        run_sweep(spec, store, workers=workers, force=True, progress=False,
+                  log=lambda m: log(f"  {m}"))
     robustness = open_sweep(store)
     t_sim = time.perf_counter() - t0
     log("analysis")
@@ -72,7 +79,7 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
         log(f"  {module.NAME}")
     total = time.perf_counter() - t0
     timing = {"total_s": total, "simulations_s": t_sim, "analysis_s": total - t_sim,
-              "workers": workers, "runs_s": ran["timings"]}
+              "workers": workers, "runs_s": ran["timings"], "reused": ran["reused"]}
     s["timing"] = timing
     text = json.dumps(s, indent=1, default=float)
     atomic_write(out / "summary.json", lambda tmp: Path(tmp).write_text(text))

@@ -62,7 +62,9 @@ def cost(spec: RunSpec) -> float:
 
 def execute(runs: list[RunSpec], data_dir: Path, workers: int = 2, log=print,
             force: bool = False) -> dict:
-    """Run every spec not already done; return {name: Result} and wall times."""
+    """Run every spec not already done; return {name: Result}, every run's compute
+    time [s] (from its result file, so that a reused run keeps its own) and the names of
+    the reused runs."""
     data_dir.mkdir(parents=True, exist_ok=True)
     paths = {s.name: data_dir / f"{s.name}.nc" for s in runs}
     todo = [s for s in runs if not _is_done(s, paths[s.name], force)]
@@ -83,4 +85,8 @@ def execute(runs: list[RunSpec], data_dir: Path, workers: int = 2, log=print,
                 timings[name] = seconds
                 log(f"  [{done}/{len(todo)}] {name} ({seconds:.1f} s)")
     results: dict[str, Result] = {s.name: load(paths[s.name]) for s in runs}
-    return {"results": results, "timings": timings}
+    # every run's own compute time, from its file: a reused run keeps the time it took
+    runs_s = {name: float(res.diagnostics.get("wall_time_s", float("nan")))
+              for name, res in results.items()}
+    reused = sorted(s.name for s in runs if s.name not in timings)
+    return {"results": results, "timings": runs_s, "reused": reused}

@@ -6,7 +6,7 @@ import base64
 import html
 from pathlib import Path
 
-from ..result import atomic_write
+from ..files import atomic_write
 
 
 def _fmt(x, digits=5):
@@ -146,9 +146,15 @@ def write(out: Path, summary: dict, notes: list[str], figures: list[tuple[str, s
     parts += ["</table>", "<h2>Time</h2>",
               f"<p>Total {timing['total_s']:.1f} s wall: simulations "
               f"{timing['simulations_s']:.1f} s on {timing['workers']} processes, analysis and "
-              f"figures {timing['analysis_s']:.1f} s. Longest runs: "
-              + ", ".join(f"{k} {v:.1f} s" for k, v in sorted(
-                  timing["runs_s"].items(), key=lambda kv: -kv[1])[:5]) + ".</p>",
+              f"figures {timing['analysis_s']:.1f} s. Longest runs (each run's own compute "
+              "time, from its result file): "
+              + ", ".join(f"{k} {v:.1f} s" + (" (reused)" if k in timing["reused"] else "")
+                          for k, v in sorted(timing["runs_s"].items(),
+                                             key=lambda kv: -kv[1])[:5]) + ". "
+              + (f"Reused from an earlier reproduction by the same kernels: "
+                 f"{len(timing['reused'])} of {len(timing['runs_s'])} runs "
+                 f"({', '.join(timing['reused'])}).</p>" if timing["reused"]
+                 else "Every run was computed in this reproduction.</p>"),
               "</body></html>"]
     text = "\n".join(parts)
     return atomic_write(out / "report.html", lambda tmp: Path(tmp).write_text(text))
