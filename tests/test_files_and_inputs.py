@@ -455,3 +455,17 @@ def test_a_foreign_netcdf_file_is_refused_by_load_and_by_reproduce(tmp_path):
     one_line_error(*invoke("reproduce", "--out", tmp_path / "mine", "--quick"),
                    "holds no granchain reproduction")
     assert (tmp_path / "mine" / "report.html").read_text() == "my report"
+
+
+def test_a_checkpoint_of_the_previous_format_is_refused_by_its_version(tmp_path,
+                                                                        valid_checkpoint):
+    arrays, _, _ = valid_checkpoint
+    meta = json.loads(bytes(arrays["meta"]).decode())
+    old = {k: v for k, v in meta.items() if k not in ("run_id", "kernel_digest")}
+    old["format_version"] = 4
+    mutated = {k: v for k, v in arrays.items() if k != "sha256"}
+    mutated["meta"] = np.frombuffer(json.dumps(old).encode(), dtype=np.uint8)
+    with open(tmp_path / "old.ck", "wb") as fh:
+        np.savez(fh, **mutated)
+    with pytest.raises(gc.ConfigError, match="format version 4; this granchain reads 5"):
+        Simulation.from_checkpoint(tmp_path / "old.ck")

@@ -91,7 +91,7 @@ def run(
     import signal
 
     from .files import WriterLock, remove_stale_temporaries
-    from .integrate import Simulation, _signals_deferred, check_resources, checkpoint_run_id
+    from .integrate import Simulation, check_resources, checkpoint_run_id, signals_deferred
 
     locks: list[WriterLock] = []
     try:
@@ -146,16 +146,17 @@ def run(
         result = sim.result()
         # the final write and the checkpoint's removal are not interrupted: a signal then
         # takes effect once the result is complete
-        with _signals_deferred((signal.SIGINT, signal.SIGTERM)) as received:
+        with signals_deferred((signal.SIGINT, signal.SIGTERM)) as received:
             error = None
             try:
                 result.save(out, overwrite=replace_out)
             except FileExistsError:
-                error = f"'{out}' appeared during the run and is not replaced (--force)"
+                error = (f"'{out}' appeared during the run; it is not replaced without "
+                         "--force")
             except OSError as err:
                 error = f"cannot write '{out}': {err.strerror or err}"
             if error is not None:
-                if sim._try_checkpoint(checkpoint, warn=False):
+                if sim.try_checkpoint(checkpoint, warn=False):
                     _fail(f"{error}; the run is kept in {checkpoint}: write it with "
                           f"granchain run --resume {checkpoint} --out OTHER.nc")
                 _fail(f"{error}; {sim.checkpoint_error}")

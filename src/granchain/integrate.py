@@ -191,8 +191,9 @@ def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = Fal
 
 
 CHECKPOINT_FORMAT = "granchain-checkpoint"
-CHECKPOINT_VERSION = 4  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
-#                          4: Gear5 prediction in backward differences
+CHECKPOINT_VERSION = 5  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
+#                          4: Gear5 prediction in backward differences; 5: run id, kernel
+#                          digest and a SHA-256 of the contents
 
 
 def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
@@ -372,7 +373,7 @@ class Simulation:
                        unit_scale=True, dynamic_ncols=True,
                        desc=f"{self.spec.name} N={self.chain.n}", leave=True)
         self.state = "running"
-        with _signals_deferred(signals) as received:
+        with signals_deferred(signals) as received:
             self._advance_loop(bar, checkpoint, checkpoint_every, received)
         return self.state
 
@@ -392,7 +393,7 @@ class Simulation:
                 target = min(n_total, next_event, self.step_no + chunk)
                 t0 = time.perf_counter()
                 before, start = self.active, self.step_no
-                # the state and its step count are recorded together (see _signals_deferred)
+                # the state and its step count are recorded together (see signals_deferred)
                 self.step_no, self.active, self.n_samples, status = steppers.run_segment(
                     self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
                     self.lo, run.window, self.active, start, target - start,
@@ -418,7 +419,7 @@ class Simulation:
                 self._record(step_no)
                 if checkpoint is not None and time.perf_counter() - last_checkpoint \
                         >= checkpoint_every and self.step_no < n_total:
-                    self._try_checkpoint(checkpoint, warn=True)
+                    self.try_checkpoint(checkpoint, warn=True)
                     last_checkpoint = time.perf_counter()
             else:
                 self.state, self.message = "completed", "completed"
@@ -427,7 +428,7 @@ class Simulation:
             self.message = (f"interrupted at step {self.step_no} "
                             f"(t = {self.step_no * dt:.6g} s)")
             if checkpoint is not None:
-                self._try_checkpoint(checkpoint, warn=False)
+                self.try_checkpoint(checkpoint, warn=False)
         finally:
             if bar is not None:
                 bar.close()
@@ -459,7 +460,7 @@ class Simulation:
         return Result(data)
 
     # -- checkpoints
-    def _try_checkpoint(self, path, *, warn: bool) -> bool:
+    def try_checkpoint(self, path, *, warn: bool) -> bool:
         """save_checkpoint, a failure of which does not end the run: it is kept in
         ``checkpoint_error`` and, with ``warn``, reported once on stderr."""
         try:
@@ -748,7 +749,7 @@ def checkpoint_run_id(path) -> str | None:
 
 
 @contextmanager
-def _signals_deferred(signals):
+def signals_deferred(signals):
     """While a run advances, ``signals`` only append to the yielded list; the loop raises
     KeyboardInterrupt itself between segments.
 
