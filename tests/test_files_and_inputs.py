@@ -3,6 +3,7 @@ here reproduces one way the previous code lost data or crashed."""
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -469,3 +470,35 @@ def test_a_checkpoint_of_the_previous_format_is_refused_by_its_version(tmp_path,
         np.savez(fh, **mutated)
     with pytest.raises(gc.ConfigError, match="format version 4; this granchain reads 5"):
         Simulation.from_checkpoint(tmp_path / "old.ck")
+
+
+def test_a_second_copy_of_the_same_kernels_reuses_their_compiled_code(tmp_path):
+    # two clones (or environments) of one version: the second compiles nothing
+    import granchain
+
+    source = Path(granchain.__file__).parent
+    code = textwrap.dedent("""
+        import sys
+        sys.path.insert(0, sys.argv[1])
+        import granchain as gc
+        from granchain._kernels import forces, observe, steppers
+        assert gc.__file__.startswith(sys.argv[1]), gc.__file__
+        gc.simulate(gc.Chain(n=20), t_end=1e-5, integrator="verlet")
+        kernels = [f for m in (forces, observe, steppers) for f in vars(m).values()
+                   if hasattr(f, "stats") and hasattr(f, "_cache")]
+        print(sum(sum(f.stats.cache_misses.values()) for f in kernels),
+              sum(sum(f.stats.cache_hits.values()) for f in kernels))
+    """)
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    env.pop("NUMBA_CACHE_DIR", None)
+    counts = []
+    for copy in ("first", "second"):
+        shutil.copytree(source, tmp_path / copy / "granchain",
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        p = subprocess.run([sys.executable, "-c", code, str(tmp_path / copy)],
+                           capture_output=True, text=True, env=env, timeout=600)
+        assert p.returncode == 0, p.stderr[-3000:]
+        counts.append([int(x) for x in p.stdout.split()])
+    (misses_first, _), (misses_second, hits_second) = counts
+    assert misses_first > 0 and misses_second == 0 and hits_second > 0, counts
+    assert len(list((tmp_path / "cache" / "granchain").iterdir())) == 1

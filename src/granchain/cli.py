@@ -89,6 +89,7 @@ def run(
         "with --resume) [default: run.threads].", min=1)] = None,
 ):
     import signal
+    import time
 
     from .files import WriterLock, remove_stale_temporaries
     from .integrate import Simulation, check_resources, checkpoint_run_id, signals_deferred
@@ -99,7 +100,11 @@ def run(
             if config is not None or set_:
                 _fail("--resume takes its configuration from the checkpoint; "
                       "give no CONFIG or --set with it")
+            if not quiet:
+                typer.echo("granchain: loading or compiling the kernels ...", err=True)
+            prepared = time.perf_counter()
             sim = Simulation.from_checkpoint(resume, threads=threads)
+            prepared = time.perf_counter() - prepared
             out = out or (Path(sim.out) if sim.out else None)
             if out is None:
                 _fail("the checkpoint names no result file; pass --out")
@@ -119,7 +124,11 @@ def run(
         replace_out, claim_checkpoint = _check_outputs(out, checkpoint, force, run_id, resume)
         if resume is None:
             check_resources(cfg.chain, cfg.run, out.parent)
+            if not quiet:
+                typer.echo("granchain: loading or compiling the kernels ...", err=True)
+            prepared = time.perf_counter()
             sim = Simulation(cfg.chain, cfg.run)
+            prepared = time.perf_counter() - prepared
         if claim_checkpoint:
             sim.claim_checkpoint(checkpoint)
         sim.out = str(out.absolute())
@@ -131,8 +140,9 @@ def run(
                    f"delta0={chain.delta0:g} m, r={chain.traction_ratio:g}, "
                    f"{settings.integrator} dt={settings.dt:g} s to t_end={settings.t_end:g} s"
                    f" (c_s = {chain.sound_speed:.2f} m/s)"
-                   + (f", resumed at t = {sim.step_no * settings.dt:.6g} s" if resume else ""),
-                   err=True)
+                   + (f", resumed at t = {sim.step_no * settings.dt:.6g} s" if resume else "")
+                   + f"; kernels ready in {prepared:.1f} s (compiled once per version and "
+                   "CPU, then cached)", err=True)
 
         state = sim.advance(progress=not quiet, checkpoint=checkpoint,
                             checkpoint_every=checkpoint_every,

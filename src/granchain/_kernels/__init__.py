@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 import numba
+from numba.core import caching as _caching
 
 #: a cache folder of other kernel sources is removed once unused for this long [s]
 STALE_CACHE_AGE_S = 7 * 24 * 3600
@@ -39,13 +40,30 @@ def kernel_digest(source: Path | None = None) -> str:
 KERNEL_DIGEST = kernel_digest()
 
 
+def user_cache_base() -> str:
+    """The per-user cache of compiled kernels: $XDG_CACHE_HOME/granchain, by default
+    ~/.cache/granchain."""
+    root = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(root, "granchain")
+
+
+def _host_cpu() -> str:
+    try:
+        import llvmlite.binding as llvm
+
+        return llvm.get_host_cpu_name() or "cpu"
+    except Exception:  # pragma: no cover - an llvmlite without the call
+        return "cpu"
+
+
 def kernel_cache_dir(source: Path | None = None, base: str | None = None) -> str:
-    """The numba cache directory for this exact kernel source, below ``base`` (default:
-    NUMBA_CACHE_DIR if the user set one, else the package's __pycache__)."""
-    here = Path(__file__).parent if source is None else Path(source)
+    """The numba cache directory for this exact kernel source, numba version and CPU,
+    below ``base`` (default: NUMBA_CACHE_DIR if the user set one, else the per-user
+    cache). Every clone or environment with the same kernels shares it."""
     digest = KERNEL_DIGEST if source is None else kernel_digest(source)
-    base = base or numba.config.CACHE_DIR or str(here / "__pycache__")
-    return os.path.join(base, f"granchain-kernels-{digest}")
+    base = base or numba.config.CACHE_DIR or user_cache_base()
+    return os.path.join(base, f"granchain-kernels-{digest}-numba{numba.__version__}-"
+                              f"{_host_cpu()}")
 
 
 def usable_directory(path: str) -> bool:
@@ -61,8 +79,9 @@ def usable_directory(path: str) -> bool:
 
 def choose_cache_dir() -> tuple[str, str | None]:
     """The first usable of: the digest folder below NUMBA_CACHE_DIR (if set), below the
-    package's __pycache__, or a temporary folder of this process (removed at exit: no
-    cache kept); and a warning when the preferred place could not be used.
+    per-user cache, below the package's __pycache__, or a temporary folder of this
+    process (removed at exit: no cache kept); and a warning when the preferred place
+    could not be used.
 
     numba itself, given an unusable directory, falls back to the package's __pycache__
     outside the digest folder, where an edit of an inlined kernel file meets stale
@@ -71,6 +90,7 @@ def choose_cache_dir() -> tuple[str, str | None]:
     candidates = []
     if numba.config.CACHE_DIR:
         candidates.append(kernel_cache_dir(base=numba.config.CACHE_DIR))
+    candidates.append(kernel_cache_dir(base=user_cache_base()))
     candidates.append(kernel_cache_dir(base=str(here / "__pycache__")))
     for path in candidates:
         if usable_directory(path):
@@ -113,11 +133,44 @@ _user_cache_dir = numba.config.CACHE_DIR
 _cache_dir, _cache_warning = choose_cache_dir()
 if _cache_warning:  # one line, at import: a Python warning would print its source too
     print(_cache_warning, file=sys.stderr)
+
+
+# the names changed in numba 0.62 (_CacheImpl -> CacheImpl, likewise the locators)
+_CacheImplClass = getattr(_caching, "CacheImpl", None) or _caching._CacheImpl
+_UserProvided = (getattr(_caching, "UserProvidedCacheLocator", None)
+                 or _caching._UserProvidedCacheLocator)
+
+
+class _KernelCacheLocator(_UserProvided):
+    """Puts the kernels of this package straight into the chosen digest folder: numba's
+    own locators name the folder after the source's absolute path, so that every clone
+    or virtual environment compiled afresh. Entries stay keyed by the source file's
+    content (numba's stamp) and by the CPU (numba's index)."""
+
+    def __init__(self, py_func, py_file):
+        super().__init__(py_func, py_file)
+        self._cache_path = _cache_dir
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if os.path.dirname(os.path.abspath(py_file)) != _HERE:
+            return None
+        self = cls(py_func, py_file)
+        try:
+            self.ensure_cache_path()
+        except OSError:
+            return None
+        return self
+
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
 numba.config.CACHE_DIR = _cache_dir
+_CacheImplClass._locator_classes.insert(0, _KernelCacheLocator)
 try:
     from . import arith, forces, fpenv, laws, observe, steppers  # noqa: F401
 finally:
     numba.config.CACHE_DIR = _user_cache_dir
+    _CacheImplClass._locator_classes.remove(_KernelCacheLocator)
 if _cache_dir == kernel_cache_dir(base=str(Path(__file__).parent / "__pycache__")):
     # each edit or upgrade of the kernels leaves a folder of a few MB behind
     prune_stale_caches(_cache_dir)

@@ -1,0 +1,76 @@
+"""A first run without waiting: wall time of `granchain run` (the default configuration)
+with an empty kernel cache, with a warm one, and from a second copy of the package (a
+second clone or environment of the same version) that shares the per-user cache.
+
+Each case runs in a fresh process with XDG_CACHE_HOME pointing at a temporary folder, so
+nothing outside it is read or written. `--reproduce` also times
+`granchain reproduce --quick` (or the full one with `--full`) on the warm cache.
+
+    python benchmarks/first_run.py [--reproduce [--full]]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import granchain
+import granchain as gc
+
+
+def timed_run(python_path: Path, env: dict, out: Path) -> tuple[float, float, float]:
+    """(wall, compile_s, run_s) of `granchain run --out OUT -q` importing from python_path."""
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); sys.argv = ['granchain', 'run', "
+            "'--out', sys.argv[2], '-q']; from granchain.cli import main; main()")
+    t0 = time.perf_counter()
+    p = subprocess.run([sys.executable, "-c", code, str(python_path), str(out)], env=env,
+                       capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        raise SystemExit(p.stderr[-3000:])
+    diag = gc.load(out).diagnostics
+    out.unlink()
+    return wall, float(diag["compile_s"]), float(diag["run_s"])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reproduce", action="store_true")
+    parser.add_argument("--full", action="store_true")
+    args = parser.parse_args()
+    source = Path(granchain.__file__).parent
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        env = {**os.environ, "XDG_CACHE_HOME": str(tmp / "cache")}
+        env.pop("NUMBA_CACHE_DIR", None)
+        for copy in ("first", "second"):
+            shutil.copytree(source, tmp / copy / "granchain",
+                            ignore=shutil.ignore_patterns("__pycache__"))
+        rows = [("empty cache", timed_run(tmp / "first", env, tmp / "a.nc")),
+                ("warm cache", timed_run(tmp / "first", env, tmp / "a.nc")),
+                ("second copy, shared cache", timed_run(tmp / "second", env, tmp / "a.nc"))]
+        print(f"granchain run (default configuration), {os.cpu_count()} cores")
+        print(f"{'case':28s} {'wall [s]':>9s} {'kernels [s]':>12s} {'run [s]':>8s}")
+        for name, (wall, compile_s, run_s) in rows:
+            print(f"{name:28s} {wall:9.2f} {compile_s:12.2f} {run_s:8.2f}")
+        if args.reproduce:
+            cmd = [sys.executable, "-c", "import sys; sys.path.insert(0, sys.argv[1]); "
+                   "sys.argv = ['granchain', 'reproduce', '--out', sys.argv[2]] + "
+                   "sys.argv[3:]; from granchain.cli import main; main()",
+                   str(tmp / "first"), str(tmp / "paper")] + ([] if args.full else ["--quick"])
+            t0 = time.perf_counter()
+            p = subprocess.run(cmd, env=env, capture_output=True, text=True)
+            if p.returncode != 0:
+                raise SystemExit(p.stderr[-3000:])
+            print(f"granchain reproduce{'' if args.full else ' --quick'} (warm cache): "
+                  f"{time.perf_counter() - t0:.1f} s wall")
+
+
+if __name__ == "__main__":
+    main()
