@@ -47,3 +47,23 @@ def test_save_refuses_to_overwrite_when_asked(result, tmp_path):
     path = result.save(tmp_path / "run.nc")
     with pytest.raises(FileExistsError):
         result.save(path, overwrite=False)
+
+
+def test_every_parameter_and_variable_carries_cf_units(tmp_path):
+    import json
+
+    import granchain as gc
+
+    res = gc.simulate(gc.Chain(n=20), t_end=1e-5, record_contacts=True, contacts_every=1e-6)
+    res.save(tmp_path / "r.nc")
+    data = gc.load(tmp_path / "r.nc").data
+    assert data.attrs["Conventions"] == "CF-1.10"
+    units = json.loads(data.attrs["parameter_units"])
+    parameters = [k for k in data.attrs if k.startswith(("chain_", "run_", "diag_"))]
+    assert parameters and set(parameters) <= set(units)
+    numeric = [k for k in parameters if not isinstance(data.attrs[k], str)]
+    assert all(units[k] for k in numeric if k not in ("run_window", "run_record_contacts",
+                                                      "run_flush_subnormals")), units
+    assert units["chain_stiffness"] == "N m-1" and units["chain_density"] == "kg m-3"
+    for name in list(data.data_vars) + list(data.coords):
+        assert "units" in data[name].attrs, name

@@ -319,6 +319,18 @@ class Config(BaseModel):
 
 SECTIONS: dict[str, type[_Section]] = {"chain": Chain, "run": Run}
 
+#: UDUNITS units of every parameter (CF conventions); "1" for dimensionless numbers and
+#: counts, "" for names and switches
+UNITS: dict[str, dict[str, str]] = {
+    "chain": {"n": "1", "radius": "m", "density": "kg m-3", "stiffness": "N m-1",
+              "delta0": "m", "traction_ratio": "1", "left_end": ""},
+    "run": {"t_end": "s", "dt": "s", "integrator": "", "snapshots": "s", "sample_every": "s",
+            "record_contacts": "", "contacts_every": "s", "contacts_first": "1",
+            "front_threshold": "1", "leading_threshold": "1", "window": "",
+            "window_tolerance": "1", "flush_subnormals": "", "max_energy_error": "1",
+            "threads": "1", "parallel_min_beads": "1"},
+}
+
 
 def parse_value(text: str) -> Any:
     """A --set value: a TOML literal (1e7, true, [1e-3, 2e-3], "gear5") or a bare word."""

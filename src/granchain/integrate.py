@@ -456,7 +456,7 @@ class Simulation:
         data = build_dataset(chain, run, self.samples[:self.n_samples], FIELDS, snaps=snaps,
                              contacts=contact_map, status=state, message=self.message,
                              diagnostics=diagnostics)
-        data.attrs["run_id"] = self.run_id
+        data.attrs["granchain_run_id"] = self.run_id
         return Result(data)
 
     # -- checkpoints

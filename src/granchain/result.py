@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from .config import Chain, Config, Run
+from .config import UNITS, Chain, Config, Run
 from .errors import ConfigError
 from .files import atomic_write
 from .observe import SAMPLE_VARIABLES
@@ -59,7 +59,9 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
     config = Config.model_construct(chain=chain, run=run)  # both validated already
     attrs: dict[str, Any] = {
         "title": "granchain simulation of a one-dimensional granular chain",
-        "Conventions": "SI units throughout",
+        "Conventions": "CF-1.10",
+        "comment": "SI units throughout; the units of the parameters (global attributes) "
+                   "are in the attribute parameter_units",
         "granchain_version": diagnostics["granchain_version"],
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
         "status": status,
@@ -70,14 +72,25 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
         "chain_mass": chain.mass,
         "chain_sound_speed": chain.sound_speed,
     }
+    units = {"chain_mass": "kg", "chain_sound_speed": "m s-1", "run_snapshot_times": "s"}
     for section, body in config.as_dict().items():
         for key, value in body.items():
             if value is not None:
                 attrs[f"{section}_{key}"] = _attr(value)
+                units[f"{section}_{key}"] = UNITS[section][key]
     attrs["run_snapshot_times"] = np.asarray(run.snapshot_times, dtype=np.float64)
     for key, value in diagnostics.items():
         attrs[f"diag_{key}"] = _attr(value)
+        units[f"diag_{key}"] = DIAGNOSTIC_UNITS.get(key, "")
+    # CF defines no units for global attributes: they are given here, one per parameter
+    attrs["parameter_units"] = json.dumps(units, sort_keys=True)
     return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+
+
+#: units of the diagnostics (diag_* attributes)
+DIAGNOSTIC_UNITS = {"steps": "1", "compile_s": "s", "run_s": "s", "wall_time_s": "s",
+                    "bead_steps": "1", "window_threshold_m": "m", "dt_stability_limit": "s",
+                    "granchain_version": "", "kernel_digest": ""}
 
 
 def _attr(value):
@@ -182,7 +195,7 @@ def stored_run_id(path: str | os.PathLike) -> str | None:
 
     try:
         with h5py.File(path, "r") as fh:
-            value = fh.attrs.get("run_id")
+            value = fh.attrs.get("granchain_run_id")
     except Exception:
         return None
     if isinstance(value, bytes):
