@@ -364,12 +364,12 @@ def test_an_unusable_numba_cache_dir_still_gets_the_digest_folder(tmp_path):
     blocker.write_text("")
     code = ("import granchain._kernels as k; from granchain._kernels import steppers;"
             "print(steppers.run_segment._cache._cache_path); print(k.kernel_cache_dir("
-            "base=str(k.Path(k.__file__).parent / '__pycache__')))")
+            "base=k.user_cache_base()))")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        env={**os.environ, "NUMBA_CACHE_DIR": str(blocker)})
     assert p.returncode == 0, p.stderr
     used, digest_folder = p.stdout.split()
-    assert used.startswith(digest_folder)
+    assert used == digest_folder  # the next candidate's digest folder, never numba's own
     assert len(p.stderr.strip().splitlines()) == 1 and "cannot be written" in p.stderr
 
 

@@ -1,0 +1,81 @@
+"""Every example in the README runs as written (the two set-up commands aside: CI runs
+the test one, and the main one is the reproduction that `--quick` runs here)."""
+
+import re
+import shlex
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+README = (ROOT / "README.md").read_text()
+BLOCKS = re.findall(r"```(\w*)\n(.*?)```", README, flags=re.S)
+SHELL = [line.split("#")[0].strip() for lang, body in BLOCKS if not lang
+         for line in body.splitlines()
+         if line.strip().startswith("granchain")]
+
+
+def test_the_readme_has_its_two_set_up_commands():
+    setup = [body.strip() for lang, body in BLOCKS if "python3 -m venv" in body]
+    assert setup == [
+        "python3 -m venv .venv && . .venv/bin/activate && pip install -e . && "
+        "granchain reproduce --out paper/",
+        "python3 -m venv .venv && . .venv/bin/activate && pip install -e '.[test]' && pytest"]
+    assert (ROOT / ".ci" / "run").read_text().strip().endswith(setup[1])
+
+
+def _granchain(line, cwd, **kwargs):
+    args = shlex.split(line)
+    assert args[0] == "granchain"
+    return subprocess.run([sys.executable, "-m", "granchain.cli", *args[1:]], cwd=cwd,
+                          capture_output=True, text=True, timeout=600, **kwargs)
+
+
+def _interrupted_default_run(cwd):
+    """A default `granchain run` stopped by Ctrl-C once running: run.nc.checkpoint."""
+    proc = subprocess.Popen([sys.executable, "-m", "granchain.cli", "run", "-q"], cwd=cwd,
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc.stderr.readline()  # the header: the run has started
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=120)
+    assert proc.returncode == 130 and (cwd / "run.nc.checkpoint").exists()
+
+
+def test_every_shell_example_runs(tmp_path):
+    from dask.distributed import LocalCluster
+
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    assert len(SHELL) >= 10
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as cluster:
+        for line in SHELL:
+            line = line.replace("tcp://host:8786", cluster.scheduler_address)
+            if "--resume run.nc.checkpoint" in line:
+                (tmp_path / "run.nc").unlink()  # the resumed run writes it again
+                _interrupted_default_run(tmp_path)
+            p = _granchain(line, tmp_path)
+            assert p.returncode == 0, (line, p.stderr[-2000:])
+    assert (tmp_path / "paper" / "report.html").exists()
+    assert (tmp_path / "study.csv").read_text().count("\n") == 10  # header and 9 points
+    assert (tmp_path / "sweep.png").stat().st_size > 5000
+
+
+def test_the_python_example_runs(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = next(body for lang, body in BLOCKS if lang == "python")
+    namespace: dict = {}
+    exec(compile(code, "README.md", "exec"), namespace)
+    assert namespace["res2"].status == "completed"
+    assert (tmp_path / "run.nc").exists()
+
+
+@pytest.mark.parametrize("line", [line for line in SHELL if "--help" in line])
+def test_help_lists_every_parameter(line, tmp_path):
+    p = _granchain(line, tmp_path)
+    assert p.returncode == 0 and "chain.stiffness" in p.stdout and "run.dt" in p.stdout
