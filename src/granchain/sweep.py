@@ -39,9 +39,10 @@ from .errors import ConfigError
 #: name -> (long_name, units) of the scalars kept for every point
 SCALARS = {
     "alpha": ("A ~ t^-alpha: exponent of the front amplitude's envelope", "1"),
-    "alpha_stderr": ("standard error of alpha", "1"),
+    "alpha_stderr": ("statistical uncertainty of alpha (block bootstrap, see "
+                     "granchain.analysis.uncertainty)", "1"),
     "beta": ("L ~ t^beta: exponent of the front width", "1"),
-    "beta_stderr": ("standard error of beta", "1"),
+    "beta_stderr": ("statistical uncertainty of beta (block bootstrap)", "1"),
     "v_f": ("collapse speed v_f (alpha fixed at the fitted value, beta' = 1/3)", "m s-1"),
     "front_speed": ("speed of the front maximum, line fit over the fit window", "m s-1"),
     "sound_speed": ("c_s = 2R sqrt(k/m)", "m s-1"),
@@ -177,8 +178,9 @@ def run_point(base: dict, overrides: dict, keep: tuple = ()) -> dict:
     if res.status == "completed":
         try:
             a, w = analysis.amplitude_decay(res), analysis.width_growth(res)
-            out.update(alpha=-a.exponent, alpha_stderr=a.stderr, beta=w.exponent,
-                       beta_stderr=w.stderr)
+            out.update(alpha=-a.exponent, beta=w.exponent,
+                       alpha_stderr=analysis.uncertainty.exponent_stat(res, "alpha")[0],
+                       beta_stderr=analysis.uncertainty.exponent_stat(res, "beta")[0])
             out["front_speed"] = analysis.front_speed_fit(res)[0]
             if run.snapshots is not None and all(
                     np.min(np.abs(res.data.t_snap.values - t)) < run.dt for t in collapse_times):

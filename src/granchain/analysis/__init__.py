@@ -4,11 +4,13 @@
 - :mod:`.scaling`: the scaling collapse of the front profile and its v_f.
 - :mod:`.peaks`: secondary peaks behind the front, and their agreement between runs.
 - :mod:`.normal_modes`: the exact solution of the harmonic chain.
+- :mod:`.uncertainty`: block-bootstrap and analysis-choice uncertainties of exponents.
 """
 
 from .fronts import (  # noqa: F401
                      PowerLawFit,
                      amplitude_decay,
+                     exponent_points,
                      front_speed_between_maxima,
                      front_speed_fit,
                      front_width_of_profile,
@@ -24,3 +26,10 @@ from .normal_modes import (  # noqa: F401
 )
 from .peaks import Peak, find_peaks_behind_front, gaps_between_peaks, matching_peaks  # noqa: F401
 from .scaling import Collapse, best_collapse, collapse_quality  # noqa: F401
+from .uncertainty import (  # noqa: F401
+                     Uncertain,
+                     block_bootstrap_slope,
+                     exponent_with_uncertainty,
+                     integrated_autocorrelation_time,
+                     systematic,
+)

@@ -86,6 +86,21 @@ def width_growth(result, window=None) -> PowerLawFit:
     return power_law_fit(d.t.values, d.front_width.values.astype(np.float64), lo, hi)
 
 
+def exponent_points(result, quantity: str, window=None) -> tuple[np.ndarray, np.ndarray]:
+    """The points (t [s], y) that the fit of ``quantity`` uses: "alpha", the envelope
+    maxima of A(t) [m/s]; "beta", every sample of L(t) [beads]; inside the window."""
+    d = result.data
+    if quantity == "alpha":
+        t, y = local_maxima(d.t.values, d.front_amplitude.values)
+    elif quantity == "beta":
+        t, y = d.t.values, d.front_width.values.astype(np.float64)
+    else:
+        raise ValueError(f"unknown quantity {quantity!r}: 'alpha' or 'beta'")
+    lo, hi = window or default_window(result)
+    sel = (t >= lo) & (t <= hi) & (y > 0) & (t > 0)
+    return t[sel], y[sel]
+
+
 def front_width_of_profile(v, threshold: float, first: int = 1) -> int:
     """Front width of one velocity profile v [m/s] at a relative threshold: the number
     of contiguous beads around the fastest one with v > threshold * max(v)."""

@@ -40,9 +40,15 @@ def main_table(s: dict) -> str:
                           f"{e['stderr']:.2g}; ours/c_s = {e['ratio_to_sound_speed']:.5f}"]))
     for key, label in (("alpha", "alpha (A ~ t^-alpha)"), ("beta", "beta (L ~ t^beta)")):
         e = s[key]
-        rows.append(_row([label, _fmt(e["paper"]), f"{e['ours']:.4f} +- {e['stderr']:.1e}",
+        rows.append(_row([label, _fmt(e["paper"]),
+                          f"{e['ours']:.4f} +- {e['stat']:.1e} (stat) +- {e['sys']:.1e} (sys)",
                           _compare(e["paper"], e["ours"]), e["unit"],
-                          f"fit over [{e['window_s'][0]:.3g}, {e['window_s'][1]:.3g}] s"]))
+                          f"fit over [{e['window_s'][0]:.3g}, {e['window_s'][1]:.3g}] s "
+                          f"({e['n_points']} points, bootstrap blocks of "
+                          f"{e['bootstrap_block_points']}; least-squares stderr "
+                          f"{e['ols_stderr']:.1e} ignores their correlation); sys from: "
+                          + html.escape("; ".join(f"{name}: {v:.4f}" for name, v in
+                                                  e["sys_by_choice"].items()))]))
     e = s["v_f"]
     rows.append(_row(["v_f (collapse)", _fmt(e["paper"], 6),
                       f"{e['ours']:.2f} +- {e['stderr']:.2f}", _compare(e["paper"], e["ours"]),
@@ -122,7 +128,9 @@ def write(out: Path, summary: dict, notes: list[str], figures: list[tuple[str, s
              f"N = {summary['plan']['n']}, t_end = {summary['plan']['t_end_s']:g} s, "
              f"dt = {summary['plan']['dt_s']:g} s. Every number below was computed by this "
              "run; the paper's values are quoted.</p>",
-             "<h2>The paper's numbers beside ours</h2>", main_table(summary)]
+             "<h2>The paper's numbers beside ours</h2>", main_table(summary),
+             f"<p>Uncertainties of alpha and beta: "
+             f"{html.escape(summary['alpha']['uncertainty_definition'])}.</p>"]
     if notes:
         parts.append("<h3>Where we differ</h3>")
         parts += [f"<p class='note'>{html.escape(n)}</p>" for n in notes]

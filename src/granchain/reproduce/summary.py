@@ -62,6 +62,43 @@ def _consecutive(agreed, peaks):
     return count
 
 
+UNCERTAINTY_DEFINITION = (
+    "stat: standard deviation of the slope under a moving-block bootstrap of the fitted "
+    "points (blocks of twice the residuals' integrated autocorrelation time); sys: the "
+    "largest change of the value under the choices in sys_by_choice (fit window start "
+    "t_end/50 and t_end/5 against t_end/14, window end t_end/2, integrators verlet and "
+    "rk4, the other dt of the run set, and for beta the width threshold, applied as the "
+    "shift it causes in the snapshot estimate)")
+
+
+def _analysis_choices(plan: Plan, results: dict, key: str, central: float, by_threshold,
+                      threshold: float) -> dict[str, float]:
+    """The value of alpha or beta under each analysis choice (see UNCERTAINTY_DEFINITION)."""
+    main = results["main"]
+    t_end = float(main.data.t[-1])
+
+    def value(result, window=None):
+        if key == "alpha":
+            return -an.amplitude_decay(result, window).exponent
+        return an.width_growth(result, window).exponent
+
+    choices = {"window start t_end/50": value(main, (t_end / 50, t_end)),
+               "window start t_end/5": value(main, (t_end / 5, t_end)),
+               "window end t_end/2": value(main, (t_end / 28, t_end / 2))}
+    for name in ("main_verlet", "main_rk4"):
+        choices[f"integrator {name[5:]}"] = value(results[name])
+    for dt in sorted({d for pdt in plan.peak_dts for d in (pdt, pdt / 2)} - {plan.dt}):
+        choices[f"dt = {dt:g} s"] = value(results[peaks_run_name(plan, dt)])
+    if key == "beta":
+        reference = by_threshold.get(float(threshold))
+        if reference is not None:
+            for th, fit in by_threshold.items():
+                if th != float(threshold):
+                    choices[f"width threshold {th:g}"] = (central + fit.exponent
+                                                          - reference.exponent)
+    return choices
+
+
 def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]]:
     """``robustness``: the sweep store (xarray Dataset) of :func:`plan.robustness_sweep`."""
     main = results["main"]
@@ -90,12 +127,22 @@ def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]
     # amplitude and width exponents (section 4.1)
     amp = an.amplitude_decay(main)
     wid = an.width_growth(main)
-    s["alpha"] = {"paper": PAPER["alpha"], "ours": -amp.exponent, "stderr": amp.stderr,
-                  "unit": "1", "window_s": [amp.t_min, amp.t_max], "fit": amp.as_dict()}
     by_threshold = an.width_exponent_by_threshold(main, plan.width_thresholds)
-    s["beta"] = {"paper": PAPER["beta"], "ours": wid.exponent, "stderr": wid.stderr,
+    exponents = {}
+    for key in ("alpha", "beta"):
+        central = -amp.exponent if key == "alpha" else wid.exponent
+        choices = _analysis_choices(plan, results, key, central, by_threshold,
+                                    main.run.front_threshold)
+        exponents[key] = an.exponent_with_uncertainty(main, key, choices)
+    s["alpha"] = {"paper": PAPER["alpha"], **exponents["alpha"].as_dict(),
+                  "stderr": exponents["alpha"].stat, "ols_stderr": amp.stderr,
+                  "unit": "1", "window_s": [amp.t_min, amp.t_max], "fit": amp.as_dict(),
+                  "uncertainty_definition": UNCERTAINTY_DEFINITION}
+    s["beta"] = {"paper": PAPER["beta"], **exponents["beta"].as_dict(),
+                 "stderr": exponents["beta"].stat, "ols_stderr": wid.stderr,
                  "unit": "1", "window_s": [wid.t_min, wid.t_max], "fit": wid.as_dict(),
                  "front_threshold": main.run.front_threshold,
+                 "uncertainty_definition": UNCERTAINTY_DEFINITION,
                  "by_threshold": {f"{th:g}": {"beta": f.exponent, "stderr": f.stderr}
                                   for th, f in by_threshold.items()}}
     sens = {}
@@ -106,10 +153,11 @@ def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]
     s["exponent_window_sensitivity"] = sens
     for key, fit in (("alpha", s["alpha"]), ("beta", s["beta"])):
         diff = abs(fit["ours"] - fit["paper"])
-        if diff > PAPER_PRECISION[key] + 2 * fit["stderr"]:
+        if diff > PAPER_PRECISION[key] + 2 * fit["stat"] + fit["sys"]:
             other = [v[key] for v in sens.values()]
             notes.append(
-                f"{key}: ours {fit['ours']:.4f} +- {fit['stderr']:.1e} (fit over "
+                f"{key}: ours {fit['ours']:.4f} +- {fit['stat']:.1e} (stat) +- "
+                f"{fit['sys']:.1e} (sys) (fit over "
                 f"[{fit['window_s'][0]:.3g}, {fit['window_s'][1]:.3g}] s) differs from the "
                 f"paper's {fit['paper']} by {diff:.3f}, more than its printed precision. "
                 f"Moving the start of the fit window gives {min(other):.4f} to "

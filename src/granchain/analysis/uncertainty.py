@@ -1,0 +1,111 @@
+"""Uncertainties of fitted exponents that mean something.
+
+A least-squares standard error assumes independent residuals; the samples of A(t) and
+L(t) are strongly autocorrelated (L steps by whole beads and stays for many samples), so
+it understates the scatter of the slope by orders of magnitude. Two parts are reported
+separately:
+
+``stat``
+    the standard deviation of the slope under a moving-block bootstrap of the fitted
+    points: blocks of ``2 tau`` consecutive points, tau the integrated autocorrelation
+    time of the residuals (summed until the autocorrelation first turns negative), so
+    that the resampled series keep their correlation.
+``sys``
+    the largest change of the value under the analysis choices listed with it (fit
+    window start and end, integrator, dt, width threshold), each choice's value kept in
+    ``by_choice``: the stated ``sys`` covers the spread of those choices by definition,
+    and their list says what it does not cover.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def integrated_autocorrelation_time(r) -> float:
+    """tau = 1 + 2 sum_k rho_k over the lags before rho first turns negative [points]."""
+    r = np.asarray(r, dtype=np.float64) - np.mean(r)
+    n = r.size
+    var = float(np.dot(r, r))
+    if n < 3 or var == 0.0:
+        return 1.0
+    spectrum = np.fft.rfft(r, 2 * n)
+    acf = np.fft.irfft(spectrum * np.conj(spectrum))[:n] / var
+    negative = np.flatnonzero(acf[1:] < 0)
+    last = int(negative[0]) if negative.size else n - 1
+    return float(1.0 + 2.0 * np.sum(acf[1:last + 1]))
+
+
+def block_bootstrap_slope(x, y, *, n_boot: int = 1000, block: int | None = None,
+                          seed: int = 0) -> tuple[float, int]:
+    """Standard deviation of the least-squares slope of y on x under a moving-block
+    bootstrap of the (x, y) pairs, and the block length used [points]."""
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    n = x.size
+    if n < 4:
+        raise ValueError("fewer than 4 points for a bootstrap of the slope")
+    slope, intercept = np.polyfit(x, y, 1)
+    if block is None:
+        tau = integrated_autocorrelation_time(y - (slope * x + intercept))
+        block = int(np.clip(np.ceil(2.0 * tau), 1, max(1, n // 4)))
+    rng = np.random.default_rng(seed)
+    n_blocks = -(-n // block)
+    starts = rng.integers(0, n - block + 1, size=(n_boot, n_blocks))
+    idx = (starts[:, :, None] + np.arange(block)).reshape(n_boot, -1)[:, :n]
+    xs, ys = x[idx], y[idx]
+    xm, ym = xs.mean(axis=1, keepdims=True), ys.mean(axis=1, keepdims=True)
+    sxx = ((xs - xm) ** 2).sum(axis=1)
+    ok = sxx > 0
+    slopes = ((xs - xm) * (ys - ym)).sum(axis=1)[ok] / sxx[ok]
+    return float(np.std(slopes, ddof=1)), block
+
+
+@dataclass(frozen=True)
+class Uncertain:
+    """A value with its statistical and systematic uncertainty (see the module)."""
+
+    value: float
+    stat: float
+    sys: float
+    by_choice: dict = field(default_factory=dict)
+    block: int = 1
+    n_points: int = 0
+
+    def as_dict(self) -> dict:
+        return {"ours": self.value, "stat": self.stat, "sys": self.sys,
+                "sys_by_choice": dict(self.by_choice), "bootstrap_block_points": self.block,
+                "n_points": self.n_points}
+
+
+def systematic(value: float, by_choice: dict[str, float]) -> float:
+    """The largest |choice - value| over the finite choices (0 without any)."""
+    shifts = [abs(v - value) for v in by_choice.values() if np.isfinite(v)]
+    return float(max(shifts)) if shifts else 0.0
+
+
+def exponent_stat(result, quantity: str, window=None) -> tuple[float, int, int]:
+    """The block-bootstrap ``stat`` of alpha or beta (the slope of log y on log t), the
+    block length and the number of points."""
+    from .fronts import exponent_points
+
+    t, y = exponent_points(result, quantity, window)
+    stat, block = block_bootstrap_slope(np.log(t), np.log(y))
+    return stat, block, int(t.size)
+
+
+def exponent_with_uncertainty(result, quantity: str, choices: dict[str, float],
+                              window=None) -> Uncertain:
+    """alpha (``quantity="alpha"``, A ~ t^-alpha) or beta (L ~ t^beta) of ``result``
+    over ``window``, with its bootstrap ``stat`` and the ``sys`` of ``choices`` (name ->
+    the value that choice gives, computed by the caller)."""
+    from .fronts import amplitude_decay, width_growth
+
+    if quantity == "alpha":
+        value = -amplitude_decay(result, window).exponent
+    else:
+        value = width_growth(result, window).exponent
+    stat, block, n = exponent_stat(result, quantity, window)
+    return Uncertain(value, stat, systematic(value, choices), dict(choices), block, n)
