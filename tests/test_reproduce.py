@@ -37,6 +37,14 @@ def test_reproduce_quick_writes_every_figure_the_summary_and_the_report(tmp_path
     # the width exponent does not hinge on the front threshold (1e-1 ... 1e-4)
     betas = [v["beta"] for v in summary["beta"]["by_threshold"].values()]
     assert len(betas) == 4 and max(betas) - min(betas) < 0.03
+    # one beta per definition: the run's own threshold gives the headline value
+    own = summary["beta"]["by_threshold"][f"{summary['beta']['front_threshold']:g}"]
+    assert own["beta"] == summary["beta"]["ours"] and own["shift"] == 0.0
+    # the stated systematic uncertainty covers every listed analysis choice
+    for key in ("alpha", "beta"):
+        e = summary[key]
+        assert e["sys_by_choice"] and e["stat"] > e["ols_stderr"]
+        assert all(abs(v - e["ours"]) <= e["sys"] for v in e["sys_by_choice"].values())
     # a second run reuses every finished simulation
     p2 = subprocess.run([sys.executable, "-m", "granchain.cli", "reproduce", "--out", str(out),
                          "--quick"], capture_output=True, text=True, timeout=600)

@@ -147,9 +147,12 @@ def write(out: Path, summary: dict, notes: list[str], figures: list[tuple[str, s
               f"{html.escape(summary['integrator_study']['order_definition'])}.</p>",
               study_table(summary),
               "<h2>Secondary peaks against dt</h2>", peaks_table(summary),
-              "<h2>Width exponent against the front threshold</h2><table>",
-              _row(["threshold (fraction of A)", "beta"], "th")]
-    parts += [_row([th, f"{v['beta']:.4f} +- {v['stderr']:.1e}"])
+              "<h2>Width exponent against the front threshold</h2>",
+              f"<p>{html.escape(summary['beta']['by_threshold_definition'])}.</p><table>",
+              _row(["threshold (fraction of A)", "beta", "shift from the run's threshold",
+                    "snapshot fit alone"], "th")]
+    parts += [_row([th, f"{v['beta']:.4f}", f"{v['shift']:+.4f}",
+                    f"{v['beta_snapshots']:.4f}"])
               for th, v in summary["beta"]["by_threshold"].items()]
     parts += ["</table>", "<h2>Time</h2>",
               f"<p>Total {timing['total_s']:.1f} s wall: simulations "

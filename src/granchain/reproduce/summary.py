@@ -71,6 +71,24 @@ UNCERTAINTY_DEFINITION = (
     "shift it causes in the snapshot estimate)")
 
 
+BY_THRESHOLD_DEFINITION = (
+    "beta at each front threshold: the headline beta (every sample, the run's own "
+    "threshold) plus the change that threshold causes in beta fitted on the 30 "
+    "log-spaced snapshots, so that each threshold has one beta and the run's own "
+    "threshold gives the headline value; beta_snapshots is that snapshot fit itself "
+    "(30 points: it differs from the headline at the same threshold by its sampling)")
+
+
+def _beta_by_threshold(central: float, by_threshold, threshold: float) -> dict:
+    reference = by_threshold.get(float(threshold))
+    out = {}
+    for th, fit in by_threshold.items():
+        shift = fit.exponent - reference.exponent if reference is not None else float("nan")
+        out[f"{th:g}"] = {"beta": central + shift, "shift": shift,
+                          "beta_snapshots": fit.exponent, "stderr_snapshots": fit.stderr}
+    return out
+
+
 def _analysis_choices(plan: Plan, results: dict, key: str, central: float, by_threshold,
                       threshold: float) -> dict[str, float]:
     """The value of alpha or beta under each analysis choice (see UNCERTAINTY_DEFINITION)."""
@@ -143,8 +161,9 @@ def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]
                  "unit": "1", "window_s": [wid.t_min, wid.t_max], "fit": wid.as_dict(),
                  "front_threshold": main.run.front_threshold,
                  "uncertainty_definition": UNCERTAINTY_DEFINITION,
-                 "by_threshold": {f"{th:g}": {"beta": f.exponent, "stderr": f.stderr}
-                                  for th, f in by_threshold.items()}}
+                 "by_threshold": _beta_by_threshold(wid.exponent, by_threshold,
+                                                    main.run.front_threshold),
+                 "by_threshold_definition": BY_THRESHOLD_DEFINITION}
     sens = {}
     t_end = float(main.data.t[-1])
     for lo in (t_end / 50, t_end / 14, t_end / 5):
