@@ -105,3 +105,22 @@ def test_width_of_a_profile_at_a_threshold():
     v[40:61] = np.exp(-0.5 * ((np.arange(40, 61) - 50) / 4.0) ** 2)
     expected = np.sum(v > 0.01)
     assert an.front_width_of_profile(v, 0.01) == expected
+
+
+def test_centroid_drift_recovers_speed_and_lag_of_a_spreading_asymmetric_front():
+    # a centroid moving at v with a lag b t^(1/3), sampled as a result would hold it
+    from types import SimpleNamespace
+
+    import numpy as np
+    import xarray as xr
+
+    from granchain.analysis import centroid_drift
+
+    t = np.linspace(0.0, 1.4e-2, 14001)
+    radius, v, b = 5e-3, 1002.5, -0.29
+    x = v * t + b * np.cbrt(t)
+    data = xr.Dataset({"front_centroid": ("t", x / (2 * radius))}, coords={"t": t})
+    fake = SimpleNamespace(data=data, chain=SimpleNamespace(radius=radius))
+    drift = centroid_drift(fake, (1e-3, 1.4e-2))
+    assert abs(drift["v_inf"] - v) < 1e-6 and abs(drift["b"] - b) < 1e-9
+    assert drift["line_speed"] < v and drift["speed_at_start"] < drift["speed_at_end"] < v

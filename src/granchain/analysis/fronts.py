@@ -151,3 +151,25 @@ def front_speed_fit(result, window=None, series: str = "front_index") -> tuple[f
     x = d[series].values[sel].astype(np.float64) * 2.0 * result.chain.radius
     fit = linregress(t[sel], x)
     return float(fit.slope), float(fit.stderr)
+
+
+def centroid_drift(result, window=None) -> dict:
+    """The front's centre of mass x_c(t) = 2R * front_centroid fitted over the window as
+    x0 + v_inf t + b t^(1/3): a profile of fixed shape moving at v_inf and spreading as
+    t^(1/3) (the width law, beta = 1/3) moves its centroid by b t^(1/3) if it is
+    asymmetric. Returns v_inf [m/s], b [m s^-1/3], the plain line-fit speed over the
+    window [m/s], and the centroid speed dx_c/dt = v_inf + b/3 t^(-2/3) at the window's
+    ends [m/s]."""
+    d = result.data
+    lo, hi = window or default_window(result)
+    t = d.t.values
+    sel = (t >= lo) & (t <= hi) & np.isfinite(d.front_centroid.values)
+    ts = t[sel]
+    x = d.front_centroid.values[sel] * 2.0 * result.chain.radius
+    design = np.column_stack([np.ones_like(ts), ts, np.cbrt(ts)])
+    (x0, v_inf, b), *_ = np.linalg.lstsq(design, x, rcond=None)
+    line = linregress(ts, x)
+    return {"v_inf": float(v_inf), "b": float(b), "line_speed": float(line.slope),
+            "speed_at_start": float(v_inf + b / 3.0 * ts[0] ** (-2.0 / 3.0)),
+            "speed_at_end": float(v_inf + b / 3.0 * ts[-1] ** (-2.0 / 3.0)),
+            "window_s": [float(ts[0]), float(ts[-1])]}

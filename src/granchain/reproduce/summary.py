@@ -195,7 +195,21 @@ def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]
                 "quality Q stays below 2 Q_min",
                 "joint_fit": {"v_f": joint.v_f, "alpha": joint.alpha, "quality": joint.quality},
                 "centroid_speed": an.front_speed_fit(main, series="front_centroid")[0],
+                "centroid_drift": an.centroid_drift(main),
                 "sound_speed": chain.sound_speed}
+    drift = s["v_f"]["centroid_drift"]
+    notes.append(
+        f"v_f against the centroid: the paper defines v_f as the speed of the front's centre "
+        f"of mass; a straight line through our centroid gives {drift['line_speed']:.2f} m/s "
+        f"over [{drift['window_s'][0]:.3g}, {drift['window_s'][1]:.3g}] s, below the "
+        f"collapse's v_f = {col.v_f:.2f} m/s. The front is asymmetric and spreads as "
+        f"t^(1/3), so its centroid lags by b t^(1/3): fitting x_c = x0 + v t + b t^(1/3) "
+        f"gives v = {drift['v_inf']:.2f} m/s (c_s = {chain.sound_speed:.2f} m/s) and b = "
+        f"{drift['b']:.3g} m s^-1/3: the centroid's speed rises from "
+        f"{drift['speed_at_start']:.2f} to {drift['speed_at_end']:.2f} m/s across the window, "
+        "approaching v as t^(-2/3). The line fit and the collapse's v_f are both averages "
+        "over a finite window of a speed that is still approaching its limit; they differ "
+        "because they follow different points of a profile that changes shape.")
     if abs(col.v_f - PAPER["v_f"]) > PAPER_PRECISION["v_f"] + 2 * col.v_f_uncertainty:
         notes.append(f"v_f: ours {col.v_f:.2f} +- {col.v_f_uncertainty:.2f} m/s differs from "
                      f"the paper's {PAPER['v_f']} m/s beyond both uncertainties.")
