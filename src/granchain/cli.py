@@ -89,7 +89,6 @@ def run(
         "with --resume) [default: run.threads].", min=1)] = None,
 ):
     import signal
-    import time
 
     from .files import WriterLock, remove_stale_temporaries
     from .integrate import Simulation, check_resources, checkpoint_run_id, signals_deferred
@@ -100,11 +99,8 @@ def run(
             if config is not None or set_:
                 _fail("--resume takes its configuration from the checkpoint; "
                       "give no CONFIG or --set with it")
-            if not quiet:
-                typer.echo("granchain: loading or compiling the kernels ...", err=True)
-            prepared = time.perf_counter()
-            sim = Simulation.from_checkpoint(resume, threads=threads)
-            prepared = time.perf_counter() - prepared
+            sim, prepared = _prepare(lambda: Simulation.from_checkpoint(resume,
+                                                                        threads=threads), quiet)
             out = out or (Path(sim.out) if sim.out else None)
             if out is None:
                 _fail("the checkpoint names no result file; pass --out")
@@ -124,11 +120,7 @@ def run(
         replace_out, claim_checkpoint = _check_outputs(out, checkpoint, force, run_id, resume)
         if resume is None:
             check_resources(cfg.chain, cfg.run, out.parent)
-            if not quiet:
-                typer.echo("granchain: loading or compiling the kernels ...", err=True)
-            prepared = time.perf_counter()
-            sim = Simulation(cfg.chain, cfg.run)
-            prepared = time.perf_counter() - prepared
+            sim, prepared = _prepare(lambda: Simulation(cfg.chain, cfg.run), quiet)
         if claim_checkpoint:
             sim.claim_checkpoint(checkpoint)
         sim.out = str(out.absolute())
@@ -196,6 +188,18 @@ def run(
         raise typer.Exit(130)
     if s["status"] == "failed":
         raise typer.Exit(1)
+
+
+def _prepare(make, quiet: bool):
+    """The Simulation ``make()`` returns (its kernels loaded or compiled) and the seconds
+    that took."""
+    import time
+
+    if not quiet:
+        typer.echo("granchain: loading or compiling the kernels ...", err=True)
+    t0 = time.perf_counter()
+    sim = make()
+    return sim, time.perf_counter() - t0
 
 
 def _lock_outputs(out: Path, checkpoint: Path, resume: Path | None) -> list:

@@ -27,7 +27,7 @@ from ._kernels import KERNEL_DIGEST, steppers
 from ._kernels.forces import accelerations
 from ._kernels.observe import FIELDS, N_FIELDS
 from ._version import __version__
-from .config import Chain, Config, Run, check_compatible
+from .config import Chain, Config, Run, check_compatible, config_from_dict, shown
 from .errors import ConfigError
 from .files import atomic_write
 from .result import Result, build_dataset
@@ -629,12 +629,10 @@ def read_checkpoint(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
         raise ConfigError(f"'{path}' is not a granchain checkpoint")
     if meta.get("format_version") != CHECKPOINT_VERSION:
         raise ConfigError(f"checkpoint '{path}' has format version "
-                          f"{_shown(meta.get('format_version'))}; this granchain reads "
+                          f"{shown(meta.get('format_version'))}; this granchain reads "
                           f"{CHECKPOINT_VERSION}")
     if missing or extra:
-        raise _corrupt(path, ", ".join(
-            ([f"missing {', '.join(missing)}"] if missing else [])
-            + ([f"unexpected {', '.join(_shown(e) for e in extra)}"] if extra else [])))
+        raise _corrupt(path, _key_mismatch(missing, extra))
     for name, dtype in CHECKPOINT_ARRAYS.items():
         if arrays[name].dtype != dtype:
             raise _corrupt(path, f"{name} has dtype {arrays[name].dtype}, expected "
@@ -647,9 +645,7 @@ def read_checkpoint(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
     missing = sorted(set(CHECKPOINT_META) - set(meta))
     extra = sorted(set(meta) - set(CHECKPOINT_META))
     if missing or extra:
-        raise _corrupt(path, "meta record " + ", ".join(
-            ([f"missing {', '.join(missing)}"] if missing else [])
-            + ([f"unexpected {', '.join(_shown(e) for e in extra)}"] if extra else [])))
+        raise _corrupt(path, "meta record " + _key_mismatch(missing, extra))
     for key, kind in CHECKPOINT_META.items():
         value = meta[key]
         ok = isinstance(value, kind) and not isinstance(value, bool)
@@ -657,19 +653,16 @@ def read_checkpoint(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
             ok = isinstance(value, (int, float)) and not isinstance(value, bool) \
                 and math.isfinite(value) and value >= 0
         if not ok:
-            raise _corrupt(path, f"meta field {key} = {_shown(value)} is not of its type")
+            raise _corrupt(path, f"meta field {key} = {shown(value)} is not of its type")
     return meta, arrays
 
 
-def _shown(value) -> str:
-    from .config import shown
-
-    return shown(value)
+def _key_mismatch(missing, extra) -> str:
+    return ", ".join(([f"missing {', '.join(missing)}"] if missing else [])
+                     + ([f"unexpected {', '.join(shown(e) for e in extra)}"] if extra else []))
 
 
 def _checkpoint_config(path, meta) -> tuple[Chain, Run]:
-    from .config import config_from_dict
-
     config = meta["config"]
     if set(config) != {"chain", "run"} or not all(isinstance(v, dict) for v in config.values()):
         raise _corrupt(path, "its configuration is not {chain, run}")
