@@ -494,3 +494,20 @@ def test_gear5_rounding_against_the_textbook_method_in_extended_precision():
         steppers.gear5_step(steppers.Gear5(dt), law.kernel_law(), y, work, inv_mass, 1, n)
     error = float(np.abs(work[1].astype(ld) - corrected[0]).max())
     assert 0 < error < 2e-17  # ~2x the measured 8.7e-18
+
+
+def test_a_serial_run_does_not_compile_the_parallel_steps(tmp_path):
+    # the parallel steps take about as long to compile as the serial loop; a run on one
+    # thread (the default) must not pay for them (fresh process, empty kernel cache)
+    import os
+    import subprocess
+    import sys
+
+    code = ("import granchain as gc; from granchain._kernels import steppers as s; "
+            "gc.simulate(gc.Chain(n=40), t_end=1e-5, dt=1e-8, integrator='verlet'); "
+            "print(len(s.verlet_step_parallel.signatures), len(s.verlet_step.signatures))")
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
+    env.pop("NUMBA_CACHE_DIR", None)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, check=True).stdout.split()
+    assert out == ["0", "0"]  # verlet_step is inlined, verlet_step_parallel never typed

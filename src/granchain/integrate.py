@@ -317,18 +317,19 @@ class Simulation:
     def _compile(self):
         # compile (or load from numba's cache) before the clock for the run starts
         t0 = time.perf_counter()
-        self.nblocks = 1
+        self.blocks = None  # serial: the parallel steps are not even compiled
         if self.run.threads > 1:
             import numba
 
-            self.nblocks = min(self.run.threads, numba.config.NUMBA_NUM_THREADS)
-            numba.set_num_threads(self.nblocks)
+            count = min(self.run.threads, numba.config.NUMBA_NUM_THREADS)
+            numba.set_num_threads(count)
+            if count > 1:
+                self.blocks = steppers.Blocks(count, self.run.parallel_min_beads)
         scratch = self.samples[:1].copy()
         steppers.run_segment(self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
                              self.lo, self.run.window, self.active, self.step_no, 0,
                              self.stride, scratch, 0, self.v_scale, self.obs,
-                             self.run.flush_subnormals, self.nblocks,
-                             self.run.parallel_min_beads, self.window_threshold)
+                             self.run.flush_subnormals, self.blocks, self.window_threshold)
         self.compile_s += time.perf_counter() - t0
 
     def _record(self, step_no):
@@ -398,8 +399,7 @@ class Simulation:
                     self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
                     self.lo, run.window, self.active, start, target - start,
                     self.stride, self.samples, self.n_samples, self.v_scale, self.obs,
-                    run.flush_subnormals, self.nblocks, run.parallel_min_beads,
-                    self.window_threshold)
+                    run.flush_subnormals, self.blocks, self.window_threshold)
                 elapsed = time.perf_counter() - t0
                 self.run_s += elapsed
                 step_no = self.step_no

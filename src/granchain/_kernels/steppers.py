@@ -501,13 +501,16 @@ def _prepare(integrator, y, work, lo, hi):
     if integrator.instance_class is Gear5:
         def impl(integrator, y, work, lo, hi):
             # the current state as a kept step leaves it, then the first prediction
-            work[1][:hi] = y[0][:hi]
-            work[2][:hi] = y[1][:hi]
+            # (loops, not slice assignments: those take seconds to compile)
+            for i in range(hi):
+                work[1, i] = y[0, i]
+                work[2, i] = y[1, i]
             _gear5_start(y, lo, hi)
         return impl
     if integrator.instance_class is RK4:
         def impl(integrator, y, work, lo, hi):
-            work[4][:lo] = y[0][:lo]  # a held bead's stage positions are its position
+            for i in range(lo):  # a held bead's stage positions are its position
+                work[4, i] = y[0, i]
         return impl
     if integrator.instance_class is Verlet:
         return lambda integrator, y, work, lo, hi: None
@@ -585,10 +588,20 @@ def _reach(integrator):
     return None
 
 
+class Blocks(NamedTuple):
+    """Steps over at least ``min_beads`` beads run on ``count`` threads, one block of beads
+    each (the same result to the bit). Passed as ``blocks`` to :func:`run_segment`;
+    ``None`` there is the serial loop, compiled without the parallel steps (they take
+    about as long to compile as the rest of the loop)."""
+
+    count: int
+    min_beads: int
+
+
 @njit(cache=True)
 def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, step0, n_steps,
-                stride, samples, n_samples, v_scale, obs_params, flush, nblocks=1,
-                parallel_min=1 << 62, threshold=0.0):
+                stride, samples, n_samples, v_scale, obs_params, flush, blocks=None,
+                threshold=0.0):
     """Advance ``n_steps`` steps from step number ``step0``; observe every ``stride`` steps.
 
     The one loop of granchain, for every integrator and contact law (their types select
@@ -596,8 +609,8 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
     (fields: observe.FIELDS). With ``window`` only beads below ``active + reach`` are
     computed; ``active`` (one past the last bead whose state is nonzero, or whose
     displacement exceeds ``threshold`` [m] if that is > 0: :func:`extend_active`) is
-    updated after each step. With ``nblocks`` > 1, steps over at least ``parallel_min``
-    beads run on ``nblocks`` threads (the same result to the bit).
+    updated after each step. ``blocks`` (a :class:`Blocks`, or None: serial) runs large
+    steps on several threads (the same result to the bit).
 
     Returns (step, active, n_samples, status): status 0 ok, else the fault code of
     :func:`observe`, in which case the loop stopped at that sample.
@@ -613,8 +626,10 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
     for _ in range(n_steps):
         hi = min(n, active + margin) if window else n
         keep = (step_no + 1) % stride == 0 or step_no + 1 == last
-        if nblocks > 1 and hi - lo >= parallel_min:
-            step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep)
+        # blocks is None: numba prunes the parallel branch at compile time
+        if blocks is not None and hi - lo >= blocks.min_beads:
+            step_parallel(integrator, law, y, work, inv_mass, lo, hi, blocks.count, flush,
+                          keep)
         else:
             step(integrator, law, y, work, inv_mass, lo, hi, keep)
         step_no += 1
@@ -667,6 +682,6 @@ def velocities_now(integrator, law, y, work, inv_mass, lo, v_scale, flush):
 STATE_ROWS = {Verlet: 2, RK4: 2, Gear5: 6}
 WORK_ROWS = {Verlet: 1, RK4: 5, Gear5: 3}
 
-__all__ = ["Verlet", "RK4", "Gear5", "run_segment", "observe_now", "extend_active",
+__all__ = ["Verlet", "RK4", "Gear5", "Blocks", "run_segment", "observe_now", "extend_active",
            "last_nonzero", "velocities_now", "positions_now", "prepare_now", "STATE_ROWS",
            "WORK_ROWS", "N_FIELDS"]
