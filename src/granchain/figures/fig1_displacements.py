@@ -1,4 +1,4 @@
-from .common import new
+from .common import MS, new
 
 NAME = "fig1"
 CAPTION = ("Displacements of the beads at propagation times equal to 6x10^-3 s, 10^-2 s "
@@ -10,8 +10,8 @@ def make(results, summary, plan):
     fig, ax = new()
     for t in plan.fig1_times:
         snap = d.sel(t_snap=t, method="nearest")
-        ax.plot(d.bead, snap.u * 1e3, lw=0.8, label=f"t = {float(snap.t_snap):.3g} s")
-    ax.set_xlabel("bead i")
-    ax.set_ylabel("displacement u_i [mm]")
-    ax.legend()
+        ax.plot(d.bead, snap.u * 1e3, lw=0.8, label=f"$t$ = {float(snap.t_snap) * MS:.3g} ms")
+    ax.set_xlabel("bead $i$")
+    ax.set_ylabel("displacement $u_i$ [mm]")
+    ax.legend(loc="upper right")
     return fig

@@ -1,5 +1,5 @@
 from ..analysis.scaling import front_profiles
-from .common import new
+from .common import MS, new
 
 NAME = "fig6"
 CAPTION = ("Collapse of the front wave shape to a single curve verifying the scaling law for "
@@ -13,10 +13,10 @@ def make(results, summary, plan):
     fig, ax = new()
     for t, x, v in front_profiles(results["main"], plan.collapse_times):
         ax.plot((x - vf["ours"] * t) / t**beta, v * t**alpha, ".-", ms=3, lw=0.7,
-                label=f"t = {t:.3g} s")
-    ax.set_xlabel("(x_i - v_f t) / t^(1/3)  [m s^-1/3]")
-    ax.set_ylabel("v_i t^alpha  [m s^(alpha-1)]")
-    ax.set_title(f"v_f = {vf['ours']:.2f} +- {vf['stderr']:.2f} m/s, alpha = {alpha:g}",
-                 fontsize=10)
-    ax.legend()
+                label=f"$t$ = {t * MS:.3g} ms")
+    ax.set_xlabel("$(x_i - v_f\\,t)\\,/\\,t^{1/3}$  [m s$^{-1/3}$]")
+    ax.set_ylabel("$v_i\\,t^{\\alpha}$  [m s$^{\\alpha-1}$]")
+    ax.set_title(f"$v_f$ = {vf['ours']:.2f} $\\pm$ {vf['stderr']:.2f} m/s, "
+                 f"$\\alpha$ = {alpha:g}, $\\beta'$ = 1/3")
+    ax.legend(loc="upper left")
     return fig

@@ -1,6 +1,4 @@
-import numpy as np
-
-from .common import new
+from .common import MS, new, time_axis_ms
 
 NAME = "fig7"
 CAPTION = ("Spatio-temporal evolution of beads contacts. The first one hundred contact points "
@@ -14,11 +12,13 @@ def make(results, summary, plan):
     d = results["main"].data
     sel = d.t_contact.values <= plan.contacts_until * (1 + 1e-9)
     grid = d.contact.values[sel]
-    t = d.t_contact.values[sel]
-    fig, ax = new(6.0, 6.5)
+    t = d.t_contact.values[sel] * MS
+    half = 0.5 * (t[1] - t[0]) if t.size > 1 else 0.005
+    fig, ax = new(5.0, 5.6)
     ax.imshow(grid, cmap="Greys", vmin=0, vmax=2.2, aspect="auto", origin="lower",
-              interpolation="nearest", extent=(-0.5, grid.shape[1] - 0.5, t[0], t[-1]))
-    ax.set_xlabel("contact j (between beads j and j+1)")
-    ax.set_ylabel("t [s]")
-    ax.set_yticks(np.linspace(t[0], t[-1], 6))
+              interpolation="nearest",
+              extent=(-0.5, grid.shape[1] - 0.5, t[0] - half, t[-1] + half))
+    ax.set_xlabel("contact $j$ (between beads $j$ and $j+1$)")
+    time_axis_ms(ax, "y")
+    ax.tick_params(top=False, right=False)
     return fig

@@ -1,4 +1,4 @@
-from .common import new
+from .common import MS, new, time_axis_ms
 
 NAME = "fig_front_energy"
 CAPTION = ("Energy decrease of the first wave versus time (the paper's commented-out figure): "
@@ -9,7 +9,7 @@ def make(results, summary, plan):
     d = results["main"].data
     e0 = float(d.energy[0])
     fig, ax = new()
-    ax.semilogx(d.t[1:], d.front_energy[1:] / e0, lw=0.6, color="k")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("front energy / injected energy")
+    ax.semilogx(d.t[1:] * MS, d.front_energy[1:] / e0, lw=0.6, color="k")
+    time_axis_ms(ax)
+    ax.set_ylabel("front energy $E_f\\,/\\,E_0$")
     return fig

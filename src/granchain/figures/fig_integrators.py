@@ -1,4 +1,4 @@
-from .common import new
+from .common import MS, new, time_axis_ms
 
 NAME = "fig_integrators"
 CAPTION = ("Relative energy error versus time for velocity Verlet, RK4 and Gear5 at "
@@ -7,10 +7,10 @@ CAPTION = ("Relative energy error versus time for velocity Verlet, RK4 and Gear5
 
 def make(results, summary, plan):
     fig, ax = new()
-    for name, label in (("main_verlet", "verlet"), ("main_rk4", "rk4"), ("main", "gear5")):
+    for name, label in (("main_verlet", "Verlet"), ("main_rk4", "RK4"), ("main", "Gear5")):
         d = results[name].data
-        ax.loglog(d.t[1:], d.energy_error[1:], lw=0.6, label=label)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("|E - E(0)| / E(0)")
-    ax.legend()
+        ax.loglog(d.t[1:] * MS, d.energy_error[1:], lw=0.6, label=label)
+    time_axis_ms(ax)
+    ax.set_ylabel("$|E - E_0|\\,/\\,E_0$")
+    ax.legend(loc="lower right")
     return fig
