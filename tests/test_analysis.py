@@ -100,6 +100,39 @@ def test_peak_agreement_tolerances():
     assert [p.index for p in an.matching_peaks(peaks, other)] == [130, 110]
 
 
+def test_peak_checks_say_why_a_peak_is_not_confirmed():
+    v = known_profile()
+    x0 = np.arange(200.0)
+    _, peaks = find_peaks_behind_front(v, x0)
+    weaker = v.copy()
+    weaker[88:93] *= 0.97  # the third peak 3 % weaker
+    _, other = find_peaks_behind_front(weaker, x0)
+    checks = an.check_peaks(peaks, other)
+    assert [c.agreed for c in checks] == [True, True, False]
+    assert checks[2].match.index == checks[2].peak.index
+    assert "amplitude differs by -3.1%" in checks[2].reason
+    assert checks[2].amplitude_change == pytest.approx(1 - 1 / 0.97)
+    gone = other[:2]  # no peak near the third one at all
+    assert "no peak within 1 bead" in an.check_peaks(peaks, gone)[2].reason
+    assert an.check_peaks(peaks, [])[0].reason == "no peak at all at dt/2"
+    assert all(isinstance(c.peak.index, int) for c in checks)  # JSON: bead numbers
+
+
+def test_the_papers_peak_claim_is_tested_over_a_decade_from_its_dt():
+    from granchain.reproduce.summary import PAPER_PEAKS_QUOTE, _paper_claim
+
+    def rows(counts):
+        return [{"dt_s": dt, "agreed_from_front": c} for dt, c in counts.items()]
+
+    holds = _paper_claim(rows({2e-8: 4, 1e-8: 5, 5e-9: 5, 1e-9: 6}), 1e-8)
+    assert holds["tested"] and holds["holds"] and holds["peaks_gained"] == 1
+    assert holds["decades"] == pytest.approx(1.0) and PAPER_PEAKS_QUOTE in holds["verdict"]
+    fails = _paper_claim(rows({2e-8: 4, 1e-8: 5, 5e-9: 4, 1e-9: 5}), 1e-8)
+    assert fails["tested"] and not fails["holds"] and "not the one more peak" in fails["verdict"]
+    short = _paper_claim(rows({2e-8: 4, 1e-8: 5}), 1e-8)
+    assert not short["tested"] and "needs dt down to 1e-09 s" in short["verdict"]
+
+
 def test_width_of_a_profile_at_a_threshold():
     v = np.zeros(100)
     v[40:61] = np.exp(-0.5 * ((np.arange(40, 61) - 50) / 4.0) ** 2)

@@ -45,6 +45,14 @@ def test_reproduce_quick_writes_every_figure_the_summary_and_the_report(tmp_path
         e = summary[key]
         assert e["sys_by_choice"] and e["stat"] > e["ols_stderr"]
         assert all(abs(v - e["ours"]) <= e["sys"] for v in e["sys_by_choice"].values())
+    # fig2 marks what the text counts, and says why the next peaks are not counted
+    peaks = summary["secondary_peaks"]
+    counted = [c for c in peaks["checked"] if c["counted"]]
+    assert len(counted) == peaks["ours"]["agreed_from_front"] == len(peaks["resolved"])
+    assert [c["bead"] for c in counted] == [p["bead"] for p in peaks["resolved"]]
+    assert all(c["reason"] for c in peaks["checked"] if not c["counted"])
+    assert len(peaks["checked"]) > len(counted)
+    assert peaks["paper_claim"]["paper_quote"] in html.replace("&#x27;", "'")
     # a second run reuses every finished simulation
     p2 = subprocess.run([sys.executable, "-m", "granchain.cli", "reproduce", "--out", str(out),
                          "--quick"], capture_output=True, text=True, timeout=600)

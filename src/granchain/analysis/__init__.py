@@ -25,7 +25,14 @@ from .normal_modes import (  # noqa: F401
                      harmonic_chain_frequencies,
                      harmonic_chain_modes,
 )
-from .peaks import Peak, find_peaks_behind_front, gaps_between_peaks, matching_peaks  # noqa: F401
+from .peaks import (  # noqa: F401
+    Peak,
+    PeakCheck,
+    check_peaks,
+    find_peaks_behind_front,
+    gaps_between_peaks,
+    matching_peaks,
+)
 from .scaling import Collapse, best_collapse, collapse_quality  # noqa: F401
 from .uncertainty import (  # noqa: F401
                      Uncertain,

@@ -47,7 +47,7 @@ def find_peaks_behind_front(v, x0, min_fraction: float = MIN_FRACTION):
     runs = forward_runs(v)
     peaks = []
     for first, last in runs:
-        i = first + int(np.argmax(v[first:last + 1]))
+        i = int(first + np.argmax(v[first:last + 1]))
         peaks.append(Peak(i, float(x0[i]), float(v[i]), int(first), int(last)))
     front = max(peaks, key=lambda p: p.amplitude)
     behind = [p for p in peaks if p.last < front.first
@@ -59,14 +59,59 @@ def matching_peaks(peaks_a, peaks_b, position_tol: int = POSITION_TOL,
                    amplitude_tol: float = AMPLITUDE_TOL):
     """The peaks of ``peaks_a`` that ``peaks_b`` confirms (same bead +- position_tol,
     amplitude within amplitude_tol)."""
-    agreed = []
+    return [c.peak for c in check_peaks(peaks_a, peaks_b, position_tol, amplitude_tol)
+            if c.agreed]
+
+
+@dataclass(frozen=True)
+class PeakCheck:
+    """One peak of a run against the nearest peak of a second run."""
+
+    peak: Peak
+    match: Peak | None  # the second run's peak nearest in bead index (None: it has none)
+    agreed: bool
+    reason: str  # why it is not confirmed ("" when agreed)
+
+    @property
+    def shift(self) -> int | None:
+        """Bead index of the match minus the peak's (None without a match)."""
+        return None if self.match is None else self.match.index - self.peak.index
+
+    @property
+    def amplitude_change(self) -> float | None:
+        """(match amplitude - peak amplitude) / match amplitude."""
+        if self.match is None:
+            return None
+        return (self.match.amplitude - self.peak.amplitude) / abs(self.match.amplitude)
+
+
+def check_peaks(peaks_a, peaks_b, position_tol: int = POSITION_TOL,
+                amplitude_tol: float = AMPLITUDE_TOL) -> list[PeakCheck]:
+    """Every peak of ``peaks_a`` with the verdict of :func:`matching_peaks` and, when the
+    second run does not confirm it, why: no peak within ``position_tol`` beads, or the
+    nearest one's amplitude differs by more than ``amplitude_tol``."""
+    checks = []
     for p in peaks_a:
-        for q in peaks_b:
-            if (abs(p.index - q.index) <= position_tol
-                    and abs(p.amplitude - q.amplitude) <= amplitude_tol * abs(q.amplitude)):
-                agreed.append(p)
-                break
-    return agreed
+        near = [q for q in peaks_b if abs(p.index - q.index) <= position_tol]
+        agreeing = [q for q in near
+                    if abs(p.amplitude - q.amplitude) <= amplitude_tol * abs(q.amplitude)]
+        if agreeing:
+            checks.append(PeakCheck(p, agreeing[0], True, ""))
+            continue
+        nearest = min(peaks_b, key=lambda q: abs(q.index - p.index), default=None)
+        if near:
+            q = min(near, key=lambda q: abs(q.amplitude - p.amplitude))
+            change = (q.amplitude - p.amplitude) / abs(q.amplitude)
+            reason = (f"amplitude differs by {change:+.1%} (> {amplitude_tol:.0%}) at "
+                      f"dt/2")
+            checks.append(PeakCheck(p, q, False, reason))
+        elif nearest is None:
+            checks.append(PeakCheck(p, None, False, "no peak at all at dt/2"))
+        else:
+            reason = (f"no peak within {position_tol} bead at dt/2 (nearest "
+                      f"{nearest.index - p.index:+d} beads)")
+            checks.append(PeakCheck(p, nearest, False, reason))
+    return checks
 
 
 def gaps_between_peaks(v, u, peaks):

@@ -37,7 +37,7 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
     """
     from .. import figures
     from ..errors import ConfigError
-    from ..figures.common import save
+    from ..figures.common import save, style
     from ..files import atomic_write
     from . import report, summary
     from .execute import execute
@@ -55,9 +55,12 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
 
     store = out / "data" / "robustness.zarr"
     spec = robustness_sweep(plan)
+    replace = force or _earlier_plans_store(store, spec)
+    if replace and not force:
+        log("  the robustness sweep in this folder is an earlier plan's: run again")
     try:
-        run_sweep(spec, store, workers=workers, resume=store.exists(), progress=False,
-                  log=lambda m: log(f"  {m}"))
+        run_sweep(spec, store, workers=workers, resume=store.exists() and not replace,
+                  force=replace, progress=False, log=lambda m: log(f"  {m}"))
     except ConfigError:  # a store of another sweep or of an older granchain
         if not force:
             raise
@@ -73,7 +76,8 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
     log("figures")
     made = []
     for module in figures.FIGURES:
-        fig = module.make(ran["results"], s, plan)
+        with style():
+            fig = module.make(ran["results"], s, plan)
         png, _pdf = save(fig, out / "figures", module.NAME)
         made.append((module.NAME, module.CAPTION, png))
         log(f"  {module.NAME}")
@@ -86,3 +90,23 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
     report.write(out, s, notes, made, timing)
     log(f"wrote {out / 'report.html'} and {out / 'summary.json'} ({total:.1f} s)")
     return s
+
+
+def _earlier_plans_store(store: Path, spec) -> bool:
+    """Whether ``store`` is a granchain sweep store of the current format holding other
+    points: the robustness sweep of an earlier plan, which reproduce made in its own
+    folder and may replace."""
+    import json
+
+    from ..sweep import STORE_FORMAT
+
+    if not store.is_dir():
+        return False
+    try:
+        import zarr
+
+        attrs = dict(zarr.open_group(str(store), mode="r").attrs)
+    except Exception:
+        return False
+    return (attrs.get("store_format") == STORE_FORMAT and "points_json" in attrs
+            and attrs["points_json"] != json.dumps(spec.points))

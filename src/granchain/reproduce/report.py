@@ -62,24 +62,40 @@ def main_table(s: dict) -> str:
     e = s["secondary_peaks"]
     o = e["ours"]
     rows.append(_row(["secondary peaks at the final time", f"{e['paper']} visible",
-                      f"{o['agreed_from_front']} resolved", "-", e["unit"],
+                      f"{o['agreed_from_front']} counted", "-", e["unit"],
                       f"raw {o['raw']}, agreed anywhere {o['agreed']}, agreed with Verlet "
                       f"{o['agreed_with_verlet_from_front']}; {html.escape(e['definition'])}"]))
     return "<table>" + "".join(rows) + "</table>"
 
 
 def robustness_table(s: dict) -> str:
-    rows = [_row(["k [N/m]", "delta0 [mm]", "alpha", "beta"], "th")]
-    for r in s["robustness"]["ours"]:
-        rows.append(_row([f"{r['stiffness_N_per_m']:.0e}", f"{r['delta0_m'] * 1e3:g}",
-                          f"{r['alpha']:.5f} +- {r['alpha_stderr']:.1e}",
-                          f"{r['beta']:.5f} +- {r['beta_stderr']:.1e}"]))
-    sp = s["robustness"]["spread"]
-    return ("<table>" + "".join(rows) + "</table>"
-            f"<p>Spread over the table: alpha {sp['alpha']:.2e}, beta {sp['beta']:.2e}. "
-            f"Paper: alpha = {s['robustness']['paper']['alpha']}, beta = "
-            f"{s['robustness']['paper']['beta']} for all. "
-            f"{html.escape(s['robustness']['note'])}</p>")
+    r = s["robustness"]
+    head = r["headline"]
+    rows = [_row(["analysis choice", "alpha", "shift", "beta", "shift"], "th"),
+            _row(["headline (stated definitions)", f"{head['alpha']:.5f}", "-",
+                  f"{head['beta']:.5f}", "-"])]
+    for c in r["choices"]:
+        cells = [html.escape(c["choice"])]
+        for key in ("alpha", "beta"):
+            v = c[key]
+            cells += (["-", "-"] if v is None
+                      else [f"{v:.5f}", f"{v - head[key]:+.1e}"])
+        rows.append(_row(cells))
+    k_rows = [_row(["k [N/m]", "N", "dt [s]", "fit window [s]", "omega t over the window",
+                    "alpha", "alpha - 1/6", "beta", "beta - 1/3"], "th")]
+    for p in r["by_stiffness"]:
+        k_rows.append(_row([
+            f"{p['stiffness_N_per_m']:.0e}", p["n"], f"{p['dt_s']:g}",
+            f"{p['fit_window_s'][0]:.3g} - {p['fit_window_s'][1]:.3g}",
+            f"{p['omega_t_range'][0]:.0f} - {p['omega_t_range'][1]:.0f}",
+            f"{p['alpha']:.5f} +- {p['alpha_stat']:.1e}", f"{p['alpha'] - 1 / 6:+.4f}",
+            f"{p['beta']:.5f} +- {p['beta_stat']:.1e}", f"{p['beta'] - 1 / 3:+.4f}"]))
+    return ("<p>What the analysis choices move (each shift enters the systematic "
+            "uncertainty, the largest one):</p><table>" + "".join(rows) + "</table>"
+            "<p>k at fixed times in seconds (+- the block-bootstrap statistical "
+            "uncertainty):</p><table>" + "".join(k_rows) + "</table>"
+            f"<p>Paper: alpha = {r['paper']['alpha']}, beta = {r['paper']['beta']} for all. "
+            f"{html.escape(r['note'])}</p>")
 
 
 def study_table(s: dict) -> str:
@@ -103,8 +119,19 @@ def peaks_table(s: dict) -> str:
     for p in e["resolved"]:
         res.append(_row([p["bead"], f"{p['position_m']:.3f}", f"{p['amplitude_m_per_s']:.4f}",
                          p["width_beads"], _fmt(p["speed_m_per_s"], 6)]))
+    checked = [_row(["bead", "amplitude [m/s]", "at dt/2: bead, amplitude [m/s]",
+                     "counted", "why not"], "th")]
+    for c in e["checked"]:
+        match = ("-" if c["match_bead"] is None
+                 else f"{c['match_bead']}, {c['match_amplitude_m_per_s']:.4f}")
+        checked.append(_row([c["bead"], f"{c['amplitude_m_per_s']:.4f}", match,
+                             "yes" if c["counted"] else "no", html.escape(c["reason"])]))
     g = e["between_resolved_peaks"]
-    return ("<table>" + "".join(rows) + "</table><p>Resolved peaks at the final time:</p>"
+    return ("<table>" + "".join(rows) + "</table>"
+            f"<p>{html.escape(e['paper_claim']['verdict'])}</p>"
+            f"<p>The peaks nearest the front at the final time, as fig2 marks them "
+            f"({html.escape(e['definition'])}):</p><table>" + "".join(checked) + "</table>"
+            "<p>Counted peaks at the final time:</p>"
             "<table>" + "".join(res) + "</table>"
             f"<p>Between the resolved peaks {g['fraction_moving_backwards']:.0%} of the beads "
             f"move backwards and {g['fraction_of_contacts_open']:.0%} of their contacts are "

@@ -23,6 +23,11 @@ PAPER = {
     "energy_error_gear5": 1e-6,
     "secondary_peaks": 5,
 }
+#: the paper's words on the peaks against the time step (section 3, on Fig. 2)
+PAPER_PEAKS_QUOTE = ("decreasing of one order of magnitude the resolution allows us to "
+                     "observe another peak")
+#: peaks behind the counted ones that are shown and checked (fig2, the report)
+PEAKS_SHOWN_BEYOND = 3
 #: half a unit of the last digit the paper printed
 PAPER_PRECISION = {"alpha": 0.005, "beta": 0.005, "v_f": 0.05, "front_speed": {
     1e8: 5.0, 1e7: 0.5, 1e6: 0.5}}
@@ -102,7 +107,7 @@ def _analysis_choices(plan: Plan, results: dict, key: str, central: float, by_th
 
     choices = {"window start t_end/50": value(main, (t_end / 50, t_end)),
                "window start t_end/5": value(main, (t_end / 5, t_end)),
-               "window end t_end/2": value(main, (t_end / 28, t_end / 2))}
+               "t_end/2 (window [t_end/28, t_end/2])": value(main, (t_end / 28, t_end / 2))}
     for name in ("main_verlet", "main_rk4"):
         choices[f"integrator {name[5:]}"] = value(results[name])
     for dt in sorted({d for pdt in plan.peak_dts for d in (pdt, pdt / 2)} - {plan.dt}):
@@ -226,59 +231,9 @@ def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]
             "ours": err, "unit": "1"}
 
     # secondary peaks (section 4.2)
-    front, peaks = _peaks(main)
-    by_dt = []
-    for pdt in plan.peak_dts:
-        a = results[peaks_run_name(plan, pdt)]
-        b = results[peaks_run_name(plan, pdt / 2)]
-        _, pa = _peaks(a)
-        _, pb = _peaks(b)
-        agreed = an.matching_peaks(pa, pb)
-        by_dt.append({"dt_s": pdt, "compared_with_dt_s": pdt / 2, "raw": len(pa),
-                      "agreed": len(agreed), "agreed_from_front": _consecutive(agreed, pa)})
-    _, p_verlet = _peaks(results["main_verlet"])
-    by_integrator = an.matching_peaks(peaks, p_verlet)
-    main_row = next(r for r in by_dt if r["dt_s"] == plan.dt)
-    n_resolved = main_row["agreed_from_front"]
-    tracks = [(t, _peaks(main, t)[1]) for t in plan.peak_times]
-    speeds = an.peaks.peak_speeds([(t, p[:n_resolved]) for t, p in tracks]) if n_resolved else []
-    backward, open_ = an.gaps_between_peaks(main.data.v.values[-1], main.data.u.values[-1],
-                                            peaks[:max(n_resolved, 2)])
-    s["secondary_peaks"] = {
-        "paper": PAPER["secondary_peaks"],
-        "ours": {"raw": len(peaks), "agreed": main_row["agreed"],
-                 "agreed_from_front": n_resolved,
-                 "agreed_with_verlet_from_front": _consecutive(by_integrator, peaks)},
-        "unit": "peaks", "time_s": plan.t_end,
-        "definition": f"forward-moving runs of beads behind the front with amplitude >= "
-                      f"{an.peaks.MIN_FRACTION:g} x the front's; agreed: same bead within "
-                      f"{an.peaks.POSITION_TOL} and amplitude within "
-                      f"{an.peaks.AMPLITUDE_TOL:.0%} in the run at dt/2",
-        "resolved": [{"bead": p.index, "position_m": p.position, "amplitude_m_per_s":
-                      p.amplitude, "width_beads": p.width,
-                      "speed_m_per_s": speeds[i] if i < len(speeds) else None}
-                     for i, p in enumerate(peaks[:n_resolved])],
-        "by_dt": by_dt,
-        "between_resolved_peaks": {"fraction_moving_backwards": backward,
-                                   "fraction_of_contacts_open": open_},
-    }
-    if n_resolved != PAPER["secondary_peaks"]:
-        counts = ", ".join(f"{r['agreed_from_front']} at dt = {r['dt_s']:g} s" for r in by_dt)
-        with_verlet = s["secondary_peaks"]["ours"]["agreed_with_verlet_from_front"]
-        finer = [r["agreed_from_front"] for r in sorted(by_dt, key=lambda r: -r["dt_s"])]
-        grows = all(b > a for a, b in zip(finer[:-1], finer[1:], strict=True))
-        trend = ("grows as dt decreases, as the paper says" if grows else
-                 "does not grow steadily as dt decreases, unlike the paper's 'one more peak "
-                 "for each tenfold smaller dt'")
-        notes.append(
-            f"secondary peaks: {n_resolved} peaks behind the front agree between dt = "
-            f"{plan.dt:g} s and dt/2, {with_verlet} between gear5 and verlet (the paper saw "
-            f"five at dt = 1e-8 s). Against dt: {counts}: the count {trend}. "
-            f"{len(peaks)} forward-moving runs above {an.peaks.MIN_FRACTION:g} A are found in "
-            "all, most of them in the disordered region nearer the wall, where runs at "
-            "different dt disagree. A one-ulp change of delta0 grows by 1e5 to 1e6 within "
-            "1.5 ms in this chain (tests/test_physics.py), so that region is sensitive to "
-            "every rounding: the 'numerical noise' of the paper.")
+    s["secondary_peaks"], peak_note = secondary_peaks(results, plan)
+    if peak_note:
+        notes.append(peak_note)
 
     # integrator study: max energy error against dt, and the measured order
     study = {}
@@ -317,24 +272,7 @@ def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]
                             f"the points above the rounding floor {ROUNDOFF_FLOOR:g}"}
 
     # robustness of the exponents (section 4.1)
-    rows = []
-    for i in range(robustness.sizes["point"]):
-        p = robustness.isel(point=i)
-        rows.append({"stiffness_N_per_m": float(p.chain_stiffness),
-                     "delta0_m": float(p.chain_delta0), "alpha": float(p.alpha),
-                     "alpha_stderr": float(p.alpha_stderr), "beta": float(p.beta),
-                     "beta_stderr": float(p.beta_stderr), "status": str(p.status.values)})
-    alphas = [r["alpha"] for r in rows]
-    betas = [r["beta"] for r in rows]
-    s["robustness"] = {"paper": {"alpha": PAPER["alpha"], "beta": PAPER["beta"]},
-                       "ours": rows, "unit": "1",
-                       "spread": {"alpha": max(alphas) - min(alphas),
-                                  "beta": max(betas) - min(betas)},
-                       "store": "data/robustness.zarr (granchain sweep-summary)",
-                       "note": "With F = k delta theta(delta) the model is exactly scale "
-                               "invariant: u(t; k, delta0) = delta0 U(t sqrt(k/m)). Runs at "
-                               "another k use dt and t_end scaled by sqrt(1e7/k), so the "
-                               "exponents can differ only by rounding."}
+    s["robustness"] = robustness_summary(s, robustness, chain)
 
     # the front's energy (the paper's commented-out figure)
     e = main.data.front_energy.values
@@ -345,3 +283,160 @@ def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]
         "definition": "kinetic energy of the front's beads and elastic energy of its "
                       "contacts, over the injected energy k delta0^2 / 2"}
     return s, notes
+
+
+def secondary_peaks(results: dict, plan: Plan) -> tuple[dict, str | None]:
+    """The secondary peaks at the final time, counted against dt (the paper's section 3
+    and 4.2), and a note where the count differs from the paper's five.
+
+    A peak is counted when it and every peak between it and the front are confirmed by
+    the run at dt/2 (:func:`granchain.analysis.peaks.check_peaks`). The peaks shown in
+    fig2 are the counted ones and the next PEAKS_SHOWN_BEYOND, each with its verdict.
+    """
+    main = results["main"]
+    _, peaks = _peaks(main)
+    by_dt = []
+    checks_at = {}
+    for pdt in plan.peak_dts:
+        _, pa = _peaks(results[peaks_run_name(plan, pdt)])
+        _, pb = _peaks(results[peaks_run_name(plan, pdt / 2)])
+        checks = an.check_peaks(pa, pb)
+        checks_at[pdt] = checks
+        agreed = [c.peak for c in checks if c.agreed]
+        by_dt.append({"dt_s": pdt, "compared_with_dt_s": pdt / 2, "raw": len(pa),
+                      "agreed": len(agreed), "agreed_from_front": _consecutive(agreed, pa)})
+    _, p_verlet = _peaks(results["main_verlet"])
+    by_integrator = an.matching_peaks(peaks, p_verlet)
+    main_row = next(r for r in by_dt if r["dt_s"] == plan.dt)
+    n_resolved = main_row["agreed_from_front"]
+    tracks = [(t, _peaks(main, t)[1]) for t in plan.peak_times]
+    speeds = an.peaks.peak_speeds([(t, p[:n_resolved]) for t, p in tracks]) if n_resolved else []
+    backward, open_ = an.gaps_between_peaks(main.data.v.values[-1], main.data.u.values[-1],
+                                            peaks[:max(n_resolved, 2)])
+    checked = []
+    for i, c in enumerate(checks_at[plan.dt][:n_resolved + PEAKS_SHOWN_BEYOND]):
+        counted = i < n_resolved
+        reason = c.reason if not c.agreed else (
+            "" if counted else "confirmed at dt/2, but a peak nearer the front is not: "
+            "the count stops at the first unconfirmed peak")
+        checked.append({"bead": c.peak.index, "amplitude_m_per_s": c.peak.amplitude,
+                        "width_beads": c.peak.width, "agreed": c.agreed, "counted": counted,
+                        "match_bead": None if c.match is None else c.match.index,
+                        "match_amplitude_m_per_s": None if c.match is None
+                        else c.match.amplitude, "reason": reason})
+    claim = _paper_claim(by_dt, plan.dt)
+    out = {
+        "paper": PAPER["secondary_peaks"],
+        "ours": {"raw": len(peaks), "agreed": main_row["agreed"],
+                 "agreed_from_front": n_resolved,
+                 "agreed_with_verlet_from_front": _consecutive(by_integrator, peaks)},
+        "unit": "peaks", "time_s": plan.t_end,
+        "definition": f"forward-moving runs of beads behind the front with amplitude >= "
+                      f"{an.peaks.MIN_FRACTION:g} x the front's; agreed: same bead within "
+                      f"{an.peaks.POSITION_TOL} and amplitude within "
+                      f"{an.peaks.AMPLITUDE_TOL:.0%} in the run at dt/2; counted: agreed, "
+                      "and so is every peak between it and the front",
+        "resolved": [{"bead": p.index, "position_m": p.position, "amplitude_m_per_s":
+                      p.amplitude, "width_beads": p.width,
+                      "speed_m_per_s": speeds[i] if i < len(speeds) else None}
+                     for i, p in enumerate(peaks[:n_resolved])],
+        "checked": checked,
+        "by_dt": by_dt,
+        "paper_claim": claim,
+        "between_resolved_peaks": {"fraction_moving_backwards": backward,
+                                   "fraction_of_contacts_open": open_},
+    }
+    counts = ", ".join(f"{r['agreed_from_front']} at dt = {r['dt_s']:g} s" for r in by_dt)
+    with_verlet = out["ours"]["agreed_with_verlet_from_front"]
+    first_out = next((c for c in checked if not c["counted"]), None)
+    why = (f" The next visible peak (bead {first_out['bead']}) is not counted: "
+           f"{first_out['reason']}." if first_out else "")
+    note = (f"secondary peaks: {n_resolved} peaks behind the front are counted at dt = "
+            f"{plan.dt:g} s (confirmed by dt/2), {with_verlet} agree between gear5 and "
+            f"verlet (the paper saw five at dt = 1e-8 s).{why} Against dt: {counts}. "
+            f"{claim['verdict']} {len(peaks)} forward-moving runs above "
+            f"{an.peaks.MIN_FRACTION:g} A are found in all, most of them in the disordered "
+            "region nearer the wall, where runs at different dt disagree. A one-ulp change "
+            "of delta0 grows by 1e5 to 1e6 within 1.5 ms in this chain "
+            "(tests/test_physics.py), so that region is sensitive to every rounding: the "
+            "'numerical noise' of the paper.")
+    return out, note
+
+
+def _paper_claim(by_dt: list[dict], paper_dt: float) -> dict:
+    """The paper's claim (PAPER_PEAKS_QUOTE) against the counts: one more peak for each
+    decade of dt, tested from the paper's dt to the first dt at least ten times finer."""
+    rows = sorted(by_dt, key=lambda r: -r["dt_s"])
+    coarse = next(r for r in rows if r["dt_s"] == paper_dt)
+    fine = next((r for r in rows if r["dt_s"] <= coarse["dt_s"] / 10 * (1 + 1e-9)), None)
+    claim = {"paper_quote": PAPER_PEAKS_QUOTE, "tested": fine is not None}
+    if fine is None:
+        claim["verdict"] = (f"The paper's claim ('{PAPER_PEAKS_QUOTE}') needs dt down to "
+                            f"{paper_dt / 10:g} s; this plan's finest is "
+                            f"{rows[-1]['dt_s']:g} s (the full reproduce goes to 1e-09 s).")
+        return claim
+    decades = math.log10(coarse["dt_s"] / fine["dt_s"])
+    gained = fine["agreed_from_front"] - coarse["agreed_from_front"]
+    holds = gained >= math.floor(decades + 1e-9)
+    claim.update(dt_coarse_s=coarse["dt_s"], count_coarse=coarse["agreed_from_front"],
+                 dt_fine_s=fine["dt_s"], count_fine=fine["agreed_from_front"],
+                 decades=decades, peaks_gained=gained, holds=holds)
+    claim["verdict"] = (
+        f"The paper: '{PAPER_PEAKS_QUOTE}'. From dt = {coarse['dt_s']:g} s to "
+        f"{fine['dt_s']:g} s ({decades:.2f} decades) the count goes from "
+        f"{coarse['agreed_from_front']} to {fine['agreed_from_front']}: "
+        + ("consistent with it." if holds else "not the one more peak per decade it "
+           "describes."))
+    return claim
+
+
+def robustness_summary(s: dict, robustness, chain) -> dict:
+    """What can move alpha and beta: the analysis choices (the systematic uncertainty's
+    list) and k at fixed times in seconds, where the fit window covers a different range
+    of omega t; and the scale invariance in delta0, measured on one run."""
+    from .plan import INVARIANCE_DELTA0
+
+    choices = [{"choice": name, "alpha": s["alpha"]["sys_by_choice"].get(name),
+                "beta": s["beta"]["sys_by_choice"].get(name)}
+               for name in dict.fromkeys(list(s["alpha"]["sys_by_choice"])
+                                         + list(s["beta"]["sys_by_choice"]))]
+    rows, check = [], None
+    omega = math.sqrt(1.0 / chain.mass)  # sqrt(k/m) per sqrt(k) [rad/s per sqrt(N/m)]
+    for i in range(robustness.sizes["point"]):
+        p = robustness.isel(point=i)
+        k, d0 = float(p.chain_stiffness), float(p.chain_delta0)
+        t_end = float(p.run_t_end)
+        row = {"stiffness_N_per_m": k, "delta0_m": d0, "n": int(p.chain_n),
+               "dt_s": float(p.run_dt), "fit_window_s": [t_end / 14, t_end],
+               "omega_t_range": [omega * math.sqrt(k) * t_end / 14,
+                                 omega * math.sqrt(k) * t_end],
+               "alpha": float(p.alpha), "alpha_stat": float(p.alpha_stderr),
+               "beta": float(p.beta), "beta_stat": float(p.beta_stderr),
+               "status": str(p.status.values)}
+        if d0 == INVARIANCE_DELTA0:
+            check = row
+        else:
+            rows.append(row)
+    rows.sort(key=lambda r: r["stiffness_N_per_m"])
+    reference = next((r for r in rows if r["stiffness_N_per_m"] == PAPER_K), None)
+    invariance = None
+    if check is not None and reference is not None:
+        invariance = {"delta0_m": check["delta0_m"],
+                      "alpha_difference": abs(check["alpha"] - reference["alpha"]),
+                      "beta_difference": abs(check["beta"] - reference["beta"])}
+    note = ("With F = k delta theta(delta) the model is exactly scale invariant, "
+            "u(t; k, delta0) = delta0 U(t sqrt(k/m)): delta0 changes no exponent, and k only "
+            "rescales time.")
+    if invariance:
+        note += (f" Measured: delta0 = {invariance['delta0_m'] * 1e3:g} mm against 0.5 mm "
+                 f"moves alpha by {invariance['alpha_difference']:.1e} and beta by "
+                 f"{invariance['beta_difference']:.1e}.")
+    note += (" So the k sweep keeps the times in seconds (the paper's fit window "
+             "[1e-3, 1.4e-2] s at full size): a stiffer chain covers a later range of "
+             "omega t, which shows how the exponents approach Hinch's 1/6 and 1/3.")
+    return {"paper": {"alpha": PAPER["alpha"], "beta": PAPER["beta"]},
+            "hinch": {"alpha": 1 / 6, "beta": 1 / 3},
+            "headline": {"alpha": s["alpha"]["ours"], "beta": s["beta"]["ours"]},
+            "choices": choices, "by_stiffness": rows, "invariance": invariance,
+            "unit": "1", "store": "data/robustness.zarr (granchain sweep-summary)",
+            "note": note}
