@@ -136,8 +136,39 @@ def test_cli_sweep_summary_and_plot(tmp_path):
                        capture_output=True, text=True)
     assert p.returncode == 0 and png.stat().st_size > 5000
     p = subprocess.run(cli + ["sweep-plot", str(store), "--y", "beta", "--x", "chain.n",
-                              "--out", str(png)], capture_output=True, text=True)
+                              "--out", str(tmp_path / "other.png")], capture_output=True,
+                       text=True)
     assert p.returncode == 2 and "not a swept parameter" in p.stderr
+    # an existing figure is not replaced without --force
+    before = png.read_bytes()
+    plot = cli + ["sweep-plot", str(store), "--y", "beta", "--x", "chain.stiffness",
+                  "--out", str(png)]
+    p = subprocess.run(plot, capture_output=True, text=True)
+    assert p.returncode == 2 and "pass --force" in p.stderr and png.read_bytes() == before
+    p = subprocess.run(plot + ["--force"], capture_output=True, text=True)
+    assert p.returncode == 0 and png.read_bytes() != before
+    # the axes carry units, and a rounding-level spread is not drawn as saturated colours
+    from granchain.sweep import plot_sweep
+
+    ds = open_sweep(store)
+    fig = plot_sweep(ds, "beta", "chain.stiffness", "chain.delta0")
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "chain.stiffness [N m-1]"
+    assert ax.get_ylabel() == "chain.delta0 [m]"
+    assert "below 2 x its uncertainty" in ax.get_title()  # beta is invariant in k, delta0
+    low, high = ax.collections[0].get_clim()
+    assert high - low >= 4 * float(np.nanmedian(ds.beta_stderr)) * (1 - 1e-9)
+
+
+def test_colour_range_spans_the_uncertainty_or_the_spread():
+    from granchain.sweep import colour_range
+
+    low, high, note = colour_range([0.33, 0.33 + 1e-14], 1e-3)
+    assert (low, high) == pytest.approx((0.33 - 2e-3, 0.33 + 2e-3)) and "no difference" in note
+    low, high, note = colour_range([0.30, 0.34], 1e-3)
+    assert (low, high) == pytest.approx((0.30, 0.34)) and note is None
+    low, high, note = colour_range([1000.0, 1000.0], None)
+    assert high - low == pytest.approx(2e-6) and "rounding level" in note
 
 
 def test_kept_series_are_stored_per_point(cluster, tmp_path):

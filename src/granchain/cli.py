@@ -361,14 +361,32 @@ def sweep_plot(
                                            )] = None,
     out: Annotated[Path, typer.Option("--out", "-o", help="Figure file (png, pdf).")]
     = Path("sweep.png"),
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing figure file."
+                                        )] = False,
 ):
+    from .figures.common import style
+    from .files import atomic_write
     from .sweep import open_sweep, plot_sweep
 
     try:
+        kind = out.suffix.lower().lstrip(".")
+        if kind not in ("png", "pdf", "svg"):
+            raise ConfigError(f"invalid --out '{out}': a .png, .pdf or .svg file name")
+        if out.exists() and not force:
+            raise ConfigError(f"figure file '{out}' exists; pass --force to overwrite it")
         fig = plot_sweep(open_sweep(store), y, x, x2)
+
+        def write(tmp):
+            with style():
+                fig.savefig(tmp, format=kind)
+
+        atomic_write(out, write, replace=force)
     except ConfigError as err:
         _fail(str(err))
-    fig.savefig(out, dpi=130)
+    except FileExistsError:  # appeared while the figure was drawn
+        _fail(f"figure file '{out}' exists; pass --force to overwrite it")
+    except OSError as err:
+        _fail(f"cannot write '{out}': {err.strerror or err}")
     typer.echo(f"written {out}")
 
 

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
-from .config import SECTIONS, apply_overrides, config_from_dict, parse_toml, shown
+from .config import SECTIONS, UNITS, apply_overrides, config_from_dict, parse_toml, shown
 from .errors import ConfigError
 
 #: name -> (long_name, units) of the scalars kept for every point
@@ -219,7 +219,10 @@ def _template(spec: SweepSpec, first: dict | None):
             arr = np.array(values, dtype=float)
         else:  # strings, booleans, lists (e.g. run.snapshots): their TOML/JSON text
             arr = np.array([v if isinstance(v, str) else json.dumps(v) for v in values])
-        coords[_coordinate_name(key)] = ("point", arr, {"long_name": key})
+        section, _, name = key.partition(".")
+        units = UNITS.get(section, {}).get(name, "")
+        coords[_coordinate_name(key)] = ("point", arr, {"long_name": key, "units": units}
+                                         if units else {"long_name": key})
     if first is not None and "series" in first:
         t = first["series"]["t"]
         coords["t"] = ("t", t, {"units": "s"})
@@ -238,7 +241,7 @@ def _template(spec: SweepSpec, first: dict | None):
     ds.attrs.update({"title": "granchain parameter sweep", "granchain_version": __version__,
                      "sweep_file": spec.source, "points_json": json.dumps(spec.points),
                      "store_format": STORE_FORMAT, "point_variables": json.dumps(data_vars),
-                     "Conventions": "SI units throughout"})
+                     "Conventions": "CF-1.10", "units_note": "SI units throughout"})
     return ds
 
 
@@ -476,10 +479,41 @@ def summary_table(ds):
     return pd.DataFrame(cols, index=pd.Index(ds.point.values, name="point"))
 
 
+def _axis_label(ds, name: str, key: str) -> str:
+    units = ds[name].attrs.get("units", "") if name in ds.variables else ""
+    return f"{key} [{units}]" if units else key
+
+
+#: relative spread of a scalar below which its differences are rounding [1]
+ROUNDING_SPREAD = 1e-9
+
+
+def colour_range(values, uncertainty: float | None) -> tuple[float, float, str | None]:
+    """(vmin, vmax, note) for a map of ``values``: the colours span at least +-2 x the
+    quantity's uncertainty about the mean (or +-1e-9 relative without one), so that a
+    difference below it is not drawn as two saturated colours; the note says so."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return 0.0, 1.0, "no finite values"
+    mean, spread = float(v.mean()), float(v.max() - v.min())
+    floor = (2.0 * uncertainty if uncertainty is not None and np.isfinite(uncertainty)
+             and uncertainty > 0 else ROUNDING_SPREAD * max(abs(mean), 1e-300))
+    half = max(0.5 * spread, floor)
+    note = None
+    if spread < floor:
+        what = (f"2 x its uncertainty ({floor:.2g})" if uncertainty
+                else f"rounding level ({ROUNDING_SPREAD:g} relative)")
+        note = f"spread {spread:.2g} is below {what}: no difference resolved"
+    return mean - half, mean + half, note
+
+
 def plot_sweep(ds, y: str, x: str, x2: str | None = None):
-    """A scalar ``y`` against one swept parameter (lines, one per value of ``x2``) or a
-    heat map against two (``x2`` given and both gridded)."""
-    from .figures.common import new
+    """A scalar ``y`` against one swept parameter (lines, one per value of ``x2``, with
+    error bars where ``y`` has an uncertainty) or a heat map against two (``x2`` given
+    and both gridded), whose colours span at least +-2 x the uncertainty
+    (:func:`colour_range`). Axes carry the units of the parameters and of ``y``."""
+    from .figures.common import new, style
 
     xs = _coordinate_name(x)
     if xs not in ds.coords:
@@ -487,22 +521,41 @@ def plot_sweep(ds, y: str, x: str, x2: str | None = None):
     if y not in ds:
         raise ConfigError(f"'{y}' is not a scalar of this store (one of {', '.join(SCALARS)})")
     table = summary_table(ds)
-    fig, ax = new()
-    if x2 is None:
-        t = table.sort_values(xs)
-        ax.plot(t[xs], t[y], "o-")
-    else:
-        x2s = _coordinate_name(x2)
-        if x2s not in ds.coords:
-            raise ConfigError(f"'{x2}' is not a swept parameter of this store")
-        pivot = table.pivot_table(index=x2s, columns=xs, values=y)
-        mesh = ax.pcolormesh(np.arange(pivot.shape[1] + 1), np.arange(pivot.shape[0] + 1),
-                             pivot.values, shading="flat")
-        ax.set_xticks(np.arange(pivot.shape[1]) + 0.5, [f"{v:g}" for v in pivot.columns])
-        ax.set_yticks(np.arange(pivot.shape[0]) + 0.5, [f"{v:g}" for v in pivot.index])
-        ax.set_ylabel(x2)
-        fig.colorbar(mesh, ax=ax, label=f"{y} [{SCALARS.get(y, ('', ''))[1]}]")
-    ax.set_xlabel(x)
-    if x2 is None:
-        ax.set_ylabel(f"{y} [{SCALARS.get(y, ('', ''))[1]}]")
+    err_name = f"{y}_stderr"
+    has_err = err_name in table.columns
+    y_label = f"{y} [{SCALARS.get(y, ('', ''))[1]}]"
+    with style():
+        fig, ax = new()
+        if x2 is None:
+            t = table.sort_values(xs)
+            if has_err:
+                ax.errorbar(t[xs], t[y], yerr=t[err_name], fmt="o-", capsize=3,
+                            label=f"{y} $\\pm$ statistical uncertainty")
+                ax.legend(loc="best")
+            else:
+                ax.plot(t[xs], t[y], "o-")
+            ax.set_ylabel(y_label)
+            low, high, note = colour_range(t[y], float(np.nanmedian(t[err_name]))
+                                           if has_err else None)
+            if note:
+                ax.set_ylim(low, high)
+                ax.set_title(note)
+        else:
+            x2s = _coordinate_name(x2)
+            if x2s not in ds.coords:
+                raise ConfigError(f"'{x2}' is not a swept parameter of this store")
+            pivot = table.pivot_table(index=x2s, columns=xs, values=y)
+            sigma = float(np.nanmedian(table[err_name])) if has_err else None
+            low, high, note = colour_range(pivot.values, sigma)
+            mesh = ax.pcolormesh(np.arange(pivot.shape[1] + 1),
+                                 np.arange(pivot.shape[0] + 1), pivot.values,
+                                 shading="flat", vmin=low, vmax=high, cmap="viridis")
+            ax.set_xticks(np.arange(pivot.shape[1]) + 0.5, [f"{v:g}" for v in pivot.columns])
+            ax.set_yticks(np.arange(pivot.shape[0]) + 0.5, [f"{v:g}" for v in pivot.index])
+            ax.set_ylabel(_axis_label(ds, x2s, x2))
+            bar = fig.colorbar(mesh, ax=ax, label=y_label)
+            bar.formatter.set_useOffset(True)
+            if note:
+                ax.set_title(note)
+        ax.set_xlabel(_axis_label(ds, xs, x))
     return fig
