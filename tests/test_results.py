@@ -57,7 +57,7 @@ def test_every_parameter_and_variable_carries_cf_units(tmp_path):
     res = gc.simulate(gc.Chain(n=20), t_end=1e-5, record_contacts=True, contacts_every=1e-6)
     res.save(tmp_path / "r.nc")
     data = gc.load(tmp_path / "r.nc").data
-    assert data.attrs["Conventions"] == "CF-1.10"
+    assert data.attrs["Conventions"] == "CF-1.8"  # scripts/check_cf.py: 0 errors
     units = json.loads(data.attrs["parameter_units"])
     parameters = [k for k in data.attrs if k.startswith(("chain_", "run_", "diag_"))]
     assert parameters and set(parameters) <= set(units)

@@ -59,7 +59,7 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
     config = Config.model_construct(chain=chain, run=run)  # both validated already
     attrs: dict[str, Any] = {
         "title": "granchain simulation of a one-dimensional granular chain",
-        "Conventions": "CF-1.10",
+        "Conventions": "CF-1.8",
         "comment": "SI units throughout; the units of the parameters (global attributes) "
                    "are in the attribute parameter_units",
         "granchain_version": diagnostics["granchain_version"],

@@ -241,7 +241,7 @@ def _template(spec: SweepSpec, first: dict | None):
     ds.attrs.update({"title": "granchain parameter sweep", "granchain_version": __version__,
                      "sweep_file": spec.source, "points_json": json.dumps(spec.points),
                      "store_format": STORE_FORMAT, "point_variables": json.dumps(data_vars),
-                     "Conventions": "CF-1.10", "units_note": "SI units throughout"})
+                     "Conventions": "CF-1.8", "units_note": "SI units throughout"})
     return ds
 
 

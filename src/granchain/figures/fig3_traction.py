@@ -10,7 +10,7 @@ CAPTION = ("Curves of displacements for different values for the ratio of the el
 
 
 def make(results, summary, plan):
-    fig, ax = new()
+    fig, ax = new(7.0, 3.8)
     for r in plan.traction_ratios:
         res = results["main"] if r == 0.0 else results[f"traction_r{r:g}"]
         d = res.data
@@ -24,5 +24,5 @@ def make(results, summary, plan):
     ax.set_xlabel("bead $i$")
     ax.set_ylabel("displacement $u_i$ [mm]")
     ax.set_title(f"$t$ = {plan.fig3_time * MS:.3g} ms")
-    ax.legend(loc="upper right")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig

@@ -27,5 +27,5 @@ def make(results, summary, plan):
                      f"fit {fit.t_min * MS:.2g}–{fit.t_max * MS:.3g} ms"))
     time_axis_ms(ax)
     ax.set_ylabel("front amplitude $A$ [m/s]")
-    ax.legend(loc="lower left")
+    ax.legend(loc="lower right")
     return fig

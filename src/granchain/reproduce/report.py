@@ -118,7 +118,7 @@ def peaks_table(s: dict) -> str:
     res = [_row(["bead", "x [m]", "amplitude [m/s]", "width [beads]", "speed [m/s]"], "th")]
     for p in e["resolved"]:
         res.append(_row([p["bead"], f"{p['position_m']:.3f}", f"{p['amplitude_m_per_s']:.4f}",
-                         p["width_beads"], _fmt(p["speed_m_per_s"], 6)]))
+                         p["width_beads"], _fmt(p["speed_m_per_s"], 4)]))
     checked = [_row(["bead", "amplitude [m/s]", "at dt/2: bead, amplitude [m/s]",
                      "counted", "why not"], "th")]
     for c in e["checked"]:

@@ -71,7 +71,8 @@ UNCERTAINTY_DEFINITION = (
     "stat: standard deviation of the slope under a moving-block bootstrap of the fitted "
     "points (blocks of twice the residuals' integrated autocorrelation time); sys: the "
     "largest change of the value under the choices in sys_by_choice (fit window start "
-    "t_end/50 and t_end/5 against t_end/14, window end t_end/2, integrators verlet and "
+    "t_end/50 and t_end/5 against t_end/14, t_end halved (window [t_end/28, t_end/2]), "
+    "integrators verlet and "
     "rk4, the other dt of the run set, and for beta the width threshold, applied as the "
     "shift it causes in the snapshot estimate)")
 
