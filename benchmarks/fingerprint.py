@@ -26,7 +26,9 @@ from granchain.integrate import Simulation
 def digest(result) -> str:
     h = hashlib.sha256()
     data = result.data
-    for name in sorted(data.data_vars):
+    recorded = [name for name in sorted(data.data_vars)  # on a time axis: what was run
+                if set(data[name].dims) & {"t", "t_snap", "t_contact"}]
+    for name in recorded:
         a = np.ascontiguousarray(data[name].values)
         if a.dtype.kind in "fiub":
             h.update(name.encode())

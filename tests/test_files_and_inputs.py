@@ -242,7 +242,8 @@ def test_output_paths_are_checked_before_the_run(small, monkeypatch):
 
 def _mutations():
     names = st.sampled_from(["y", "work", "obs", "samples", "snap_t", "snap_u", "snap_v",
-                             "contact_t", "contacts", "meta", "sha256"])
+                             "contact_t", "contacts", "meta", "sha256", "u_initial",
+                             "v_initial"])
     meta_keys = st.sampled_from(["step", "active", "n_samples", "window_threshold",
                                  "bead_steps", "run_s", "compile_s", "out", "run_id",
                                  "config", "format_version", "kernel_digest"])
@@ -462,13 +463,12 @@ def test_a_checkpoint_of_the_previous_format_is_refused_by_its_version(tmp_path,
                                                                         valid_checkpoint):
     arrays, _, _ = valid_checkpoint
     meta = json.loads(bytes(arrays["meta"]).decode())
-    old = {k: v for k, v in meta.items() if k not in ("run_id", "kernel_digest")}
-    old["format_version"] = 4
-    mutated = {k: v for k, v in arrays.items() if k != "sha256"}
+    old = dict(meta, format_version=5)  # format 5: no initial state arrays
+    mutated = {k: v for k, v in arrays.items() if k not in ("u_initial", "v_initial")}
     mutated["meta"] = np.frombuffer(json.dumps(old).encode(), dtype=np.uint8)
     with open(tmp_path / "old.ck", "wb") as fh:
         np.savez(fh, **mutated)
-    with pytest.raises(gc.ConfigError, match="format version 4; this granchain reads 5"):
+    with pytest.raises(gc.ConfigError, match="format version 5; this granchain reads 6"):
         Simulation.from_checkpoint(tmp_path / "old.ck")
 
 

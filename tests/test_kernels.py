@@ -42,8 +42,14 @@ def test_accelerations_match_numpy(rng, r, lo, hi):
 
 TWINS = {"verlet": reference.verlet_step, "rk4": reference.rk4_step,
          "gear5": reference.gear5_step}
-STEPS = {"verlet": steppers.verlet_step, "rk4": steppers.rk4_step,
-         "gear5": steppers.gear5_step}
+
+
+def one_step(integrator, law, y, work, inv_mass, lo, hi):
+    """One step of the compiled loop's step (kept state, no flush-to-zero)."""
+    steppers.step_now(integrator, law, y, work, inv_mass, lo, hi, True, False)
+
+
+STEPS = {"verlet": one_step, "rk4": one_step, "gear5": one_step}
 
 
 @pytest.mark.parametrize("name", ["verlet", "rk4", "gear5"])
@@ -98,7 +104,7 @@ def test_kick_drift_verlet_is_textbook_velocity_verlet(rng, r):
         u[0], v[0] = 0.0, 0.0
         a = reference.accelerations(law, u, inv_mass)
         v = v + 0.5 * DT * a
-        steppers.verlet_step(steppers.Verlet(DT), law.kernel_law(), y, work, inv_mass, 1, N)
+        one_step(steppers.Verlet(DT), law.kernel_law(), y, work, inv_mass, 1, N)
     vel = steppers.verlet_velocity(steppers.Verlet(DT), law.kernel_law(), y, work, inv_mass,
                                    1, N)
     assert_close(y[0], u)
@@ -123,7 +129,7 @@ def test_gear5_kernel_is_the_amplification_matrix_used_for_its_stability_limit()
     inv_mass = np.array([0.0, 1 / MASS])
     for _ in range(3):  # corrected r' = A r; stored: the prediction P r' in differences
         r[:, 1] = amplification @ r[:, 1]
-        steppers.gear5_step(steppers.Gear5(dt), law, y, work, inv_mass, 1, 2)
+        one_step(steppers.Gear5(dt), law, y, work, inv_mass, 1, 2)
         np.testing.assert_allclose(work[1:3, 1], r[0:2, 1], rtol=1e-13, atol=1e-22)
         np.testing.assert_allclose(y[:, 1], to_differences @ r[:, 1], rtol=1e-13,
                                    atol=1e-22)
@@ -283,8 +289,14 @@ def two_equal_states(rng, name):
     return kernel, np.full(N, 1.0 / MASS), (y, work), (y.copy(), work.copy())
 
 
-PARALLEL = {"verlet": steppers.verlet_step_parallel, "rk4": steppers.rk4_step_parallel,
-            "gear5": steppers.gear5_step_parallel}
+
+
+def parallel_step(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush):
+    steppers.step_parallel_now(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush,
+                               True)
+
+
+PARALLEL = {"verlet": parallel_step, "rk4": parallel_step, "gear5": parallel_step}
 
 
 @pytest.mark.parametrize("name", ["verlet", "rk4", "gear5"])
@@ -360,8 +372,10 @@ def test_initial_state_over_the_moving_beads_is_the_whole_chain_computation(rng,
     v0[:moving - 2] = rng.normal(scale=1e-2, size=moving - 2)
     inv_mass = np.full(300, 1.0 / chain.mass)
     spec = INTEGRATORS[name]
-    y = spec.initial_state(chain, u0, v0, inv_mass, 1, DT)
-    whole = spec._initial_rows(chain.contact, u0, v0, inv_mass, 1, DT)
+    y = spec.initial_state(chain.contact, u0, v0, inv_mass, 1, DT)
+    a0 = np.zeros(300)
+    forces.accelerations(chain.contact.kernel_law(), u0, inv_mass, a0, 1, 300)
+    whole = spec.initial_rows(chain.contact, u0, v0, a0, inv_mass, 1, DT)
     np.testing.assert_array_equal(y, whole)
     assert steppers.last_nonzero(y) == np.flatnonzero(np.any(whole != 0.0, axis=0))[-1]
     assert steppers.last_nonzero(np.zeros((2, 5))) == -1
@@ -475,7 +489,7 @@ def test_gear5_rounding_against_the_textbook_method_in_extended_precision():
     inv_mass = np.full(n, 1 / chain.mass)
     u0 = np.zeros(n)
     u0[0] = chain.delta0
-    r = INTEGRATORS["gear5"].initial_state(chain, u0, np.zeros(n), inv_mass, 1, dt)
+    r = INTEGRATORS["gear5"].initial_state(chain.contact, u0, np.zeros(n), inv_mass, 1, dt)
     pascal = np.array([[ld(math.comb(j, i)) for j in range(6)] for i in range(6)])
     corrector = np.array([ld(3) / 16, ld(251) / 360, ld(1), ld(11) / 18, ld(1) / 6,
                           ld(1) / 60])
@@ -491,7 +505,7 @@ def test_gear5_rounding_against_the_textbook_method_in_extended_precision():
         corrected = predicted + corrector[:, None] * (h2 * a - predicted[2])[None, :]
         corrected[:, 0] = predicted[:, 0]  # the held bead
         predicted = pascal @ corrected
-        steppers.gear5_step(steppers.Gear5(dt), law.kernel_law(), y, work, inv_mass, 1, n)
+        one_step(steppers.Gear5(dt), law.kernel_law(), y, work, inv_mass, 1, n)
     error = float(np.abs(work[1].astype(ld) - corrected[0]).max())
     assert 0 < error < 2e-17  # ~2x the measured 8.7e-18
 
@@ -503,11 +517,11 @@ def test_a_serial_run_does_not_compile_the_parallel_steps(tmp_path):
     import subprocess
     import sys
 
-    code = ("import granchain as gc; from granchain._kernels import steppers as s; "
+    code = ("import granchain as gc; from granchain._kernels import stepping as s; "
             "gc.simulate(gc.Chain(n=40), t_end=1e-5, dt=1e-8, integrator='verlet'); "
-            "print(len(s.verlet_step_parallel.signatures), len(s.verlet_step.signatures))")
+            "print(len(s._pass_in_blocks.signatures))")
     env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
     env.pop("NUMBA_CACHE_DIR", None)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                          text=True, check=True).stdout.split()
-    assert out == ["0", "0"]  # verlet_step is inlined, verlet_step_parallel never typed
+    assert out == ["0"]  # no pass compiled in blocks (two threads: one per pass type)

@@ -67,3 +67,41 @@ def test_every_parameter_and_variable_carries_cf_units(tmp_path):
     assert units["chain_stiffness"] == "N m-1" and units["chain_density"] == "kg m-3"
     for name in list(data.data_vars) + list(data.coords):
         assert "units" in data[name].attrs, name
+
+
+def test_a_run_is_rerun_from_its_file_with_its_model(tmp_path):
+    # a user's initial state is part of the model: stored in the result and in the
+    # checkpoint, so that the file alone reruns (and a checkpoint resumes) the same bits
+    from granchain.integrate import Simulation
+
+    n = 80
+    u0, v0 = np.zeros(n), np.zeros(n)
+    v0[3], u0[10] = 0.5, 1e-5
+    chain = gc.Chain(n=n, left_end="free")
+    kw = dict(t_end=3e-5, dt=1e-8, snapshots=[1.5e-5, 3e-5], integrator="gear5")
+    first = gc.simulate(chain, initial=(u0, v0), **kw)
+    assert first.data.mass.attrs["units"] == "kg" and first.data.radius.attrs["units"] == "m"
+    np.testing.assert_array_equal(first.data.mass.values, np.full(n, chain.mass))
+    np.testing.assert_array_equal(first.data.radius.values, np.full(n, chain.radius))
+    assert json.loads(first.data.attrs["model_json"])["excitation"] == {"kind": "state"}
+    first.save(tmp_path / "first.nc")
+    again = gc.rerun(gc.load(tmp_path / "first.nc"))
+    for name in ("u", "v", "energy", "front_amplitude"):
+        np.testing.assert_array_equal(again.data[name].values, first.data[name].values)
+    np.testing.assert_array_equal(again.initial_state[1], v0)
+    # stopped after a few segments, checkpointed and resumed: the same result
+    sim = Simulation(chain, gc.Run(**kw), initial=(u0, v0))
+    received = type("After", (list,), {"k": 2, "__bool__": lambda self: (
+        setattr(self, "k", self.k - 1) or self.k < 0)})()
+    sim._advance_loop(None, None, 60.0, received)
+    assert 0 < sim.step_no < sim.run.n_steps
+    sim.save_checkpoint(tmp_path / "c.npz")
+    resumed = Simulation.from_checkpoint(tmp_path / "c.npz")
+    resumed.advance()
+    res = resumed.result()
+    np.testing.assert_array_equal(res.data.u.values, first.data.u.values)
+    np.testing.assert_array_equal(res.initial_state[0], u0)
+    # the wall excitation stores no initial arrays (the model's delta0 says it all)
+    plain = gc.simulate(gc.Chain(n=n), t_end=1e-6, dt=1e-8, snapshots=[])
+    assert plain.initial_state is None and "u_initial" not in plain.data
+    assert gc.rerun(plain).data.energy.equals(plain.data.energy)

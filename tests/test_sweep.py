@@ -62,7 +62,7 @@ def test_store_holds_every_point_equal_to_a_serial_run_and_resume_runs_only_miss
         serial = run_point(spec.base, point)
         for key in EXACT:
             assert ds[key].values[i] == serial[key] or (np.isnan(ds[key].values[i])
-                                                        and np.isnan(serial[key])), key
+                                                        and np.isnan(serial[key])), (key, i)
     # forget two points, as an interrupted sweep would have them, and resume
     blank = xr.Dataset({"status": ("point", np.array(["", ""], dtype="U24"))})
     blank.to_zarr(store, region={"point": slice(2, 4)})

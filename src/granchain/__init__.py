@@ -16,6 +16,8 @@ from .config import Run as Run  # noqa: E402
 from .config import load_config as load_config  # noqa: E402
 from .errors import ConfigError as ConfigError  # noqa: E402
 from .integrate import INTEGRATORS as INTEGRATORS  # noqa: E402
+from .integrate import rerun as rerun  # noqa: E402
 from .integrate import simulate as simulate  # noqa: E402
+from .model import ChainModel as ChainModel  # noqa: E402
 from .result import Result as Result  # noqa: E402
 from .result import load as load  # noqa: E402

@@ -20,8 +20,26 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .contact import BilinearContact
 from .errors import ConfigError
+from .integrators import INTEGRATORS
+from .model import (
+    FREE,
+    Beads,
+    Boundary,
+    ChainModel,
+    InitialState,
+    WallDisplacement,
+    highest_frequency,
+    long_wave_speed,
+    sphere_mass,
+)
 
-INTEGRATOR_NAMES = ("verlet", "rk4", "gear5")
+INTEGRATOR_NAMES = tuple(INTEGRATORS)
+
+
+def _one_of(names) -> str:
+    """'a', 'b' or 'c'."""
+    quoted = [repr(n) for n in names]
+    return quoted[0] if len(quoted) == 1 else f"{', '.join(quoted[:-1])} or {quoted[-1]}"
 
 #: Snapshot times of the paper's Fig. 1 [s].
 PAPER_SNAPSHOTS = (6e-3, 1e-2, 1.4e-2)
@@ -184,10 +202,7 @@ class Chain(_Section):
     @property
     def mass(self) -> float:
         """Bead mass m = rho 4/3 pi R^3 [kg]."""
-        try:
-            return self.density * 4.0 / 3.0 * math.pi * self.radius**3
-        except OverflowError:  # radius**3 beyond float64
-            return math.inf
+        return sphere_mass(self.radius, self.density)
 
     @property
     def contact(self) -> BilinearContact:
@@ -196,19 +211,34 @@ class Chain(_Section):
     @property
     def sound_speed(self) -> float:
         """Long-wave sound speed c_s = 2R sqrt(k/m) of the compressed chain [m/s]."""
-        return 2.0 * self.radius * math.sqrt(self.stiffness / self.mass)
+        return long_wave_speed(self.radius, self.stiffness, self.mass)
 
     @property
     def omega_max(self) -> float:
         """Highest angular frequency of the chain, 2 sqrt(k_max/m) [rad/s]."""
-        mass = self.mass
-        return 2.0 * math.sqrt(self.contact.max_stiffness / mass) if mass > 0 else math.inf
+        return highest_frequency(self.contact.max_stiffness, self.mass)
 
     def rest_positions(self):
         """x_i0 = (2i+1) R [m], shape [n]."""
         import numpy as np
 
         return (2.0 * np.arange(self.n) + 1.0) * self.radius
+
+    def model(self, initial=None) -> ChainModel:
+        """The :class:`~granchain.model.ChainModel` this section describes; ``initial``:
+        a user's (u0 [m], v0 [m/s]) instead of the displaced wall (ConfigError, one line,
+        if the arrays do not fit)."""
+        if initial is None:
+            excitation = WallDisplacement(self.delta0)
+        else:
+            try:
+                excitation = InitialState(*initial)
+                excitation.initial_state(Beads.uniform(self.n, self.radius, self.density))
+            except (TypeError, ValueError) as err:
+                raise ConfigError(f"invalid initial state: {err}") from None
+        return ChainModel(beads=Beads.uniform(self.n, self.radius, self.density),
+                          law=self.contact, left=Boundary(self.left_end), right=FREE,
+                          excitation=excitation)
 
 
 class Run(_Section):
@@ -217,8 +247,8 @@ class Run(_Section):
     SECTION: ClassVar[str] = "run"
     t_end: float = _f(1.4e-2, "simulated time [s]", "finite, > 0 [s]", gt=0)
     dt: float = _f(1e-8, "time step [s]", "finite, > 0 [s], below the stability limit", gt=0)
-    integrator: Literal["verlet", "rk4", "gear5"] = _f(
-        "gear5", "time integrator", "'verlet', 'rk4' or 'gear5'")
+    integrator: Literal[INTEGRATOR_NAMES] = _f(
+        "gear5", "time integrator", _one_of(INTEGRATOR_NAMES))
     snapshots: list[float] | None = _f(
         None, "times of the u and v snapshots [s]; default: those of the paper's Fig. 1 "
         "(6e-3, 1e-2, 1.4e-2 s) up to t_end, and t_end", "list of times in [0, t_end] [s]")
@@ -393,8 +423,6 @@ def load_config(path: str | Path | None = None, overrides: list[str] | None = No
 
 def stability_limit(integrator: str) -> float:
     """Largest omega*dt for which the integrator is stable on a harmonic oscillator."""
-    from .integrate import INTEGRATORS
-
     return INTEGRATORS[integrator].stability
 
 

@@ -14,8 +14,44 @@ import numpy as np
 from ._kernels.laws import BilinearLaw, NoTensionLaw
 
 
+class ContactLaw:
+    """A contact law between two neighbours: the force and energy of one contact as
+    functions of its overlap delta [m], in numpy (the test oracle), and the compiled law
+    that the force loop inlines (:meth:`kernel_law`, a NamedTuple of
+    :mod:`granchain._kernels.laws`).
+
+    A law gives ``force(delta)`` [N] (positive = repulsive), ``energy(delta)`` [J] with
+    force = -dE/d(overlap of the beads' positions) = dE/d(delta), ``stiffness_at(delta)``
+    = dF/d(delta) [N/m], ``max_stiffness`` [N/m] (the stability limit), ``kernel_law()``
+    and ``describe()``. To add one: a class here, its compiled twin in
+    :mod:`granchain._kernels.laws` (a NamedTuple and its branch of the two overloads),
+    and a line in ``LAWS``.
+    """
+
+    name: str = ""
+
+    def force(self, delta):
+        raise NotImplementedError
+
+    def energy(self, delta):
+        raise NotImplementedError
+
+    def stiffness_at(self, delta, rate=0.0, accel=0.0):
+        raise NotImplementedError
+
+    @property
+    def max_stiffness(self) -> float:
+        raise NotImplementedError
+
+    def kernel_law(self):
+        raise NotImplementedError
+
+    def describe(self) -> dict:
+        raise NotImplementedError
+
+
 @dataclass(frozen=True)
-class BilinearContact:
+class BilinearContact(ContactLaw):
     """Linear spring of stiffness k in compression and r k in traction.
 
     F(delta) = k delta for delta > 0, r k delta for delta < 0;
@@ -30,6 +66,7 @@ class BilinearContact:
 
     stiffness: float
     traction_ratio: float
+    name = "bilinear"
 
     def force(self, delta):
         """Repulsive force [N] for overlap ``delta`` [m] (array or scalar)."""
@@ -63,3 +100,12 @@ class BilinearContact:
         if self.traction_ratio == 0.0:
             return NoTensionLaw(float(self.stiffness))
         return BilinearLaw(float(self.stiffness), float(self.traction_ratio))
+
+    def describe(self) -> dict:
+        """The law as plain data: its name and parameters (SI)."""
+        return {"law": self.name, "stiffness": self.stiffness,
+                "traction_ratio": self.traction_ratio}
+
+
+#: the contact laws by name
+LAWS: dict[str, type[ContactLaw]] = {"bilinear": BilinearContact}

@@ -16,133 +16,28 @@ import sys
 import time
 import uuid
 from contextlib import contextmanager
-from dataclasses import dataclass
-from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ._kernels import KERNEL_DIGEST, steppers
-from ._kernels.forces import accelerations
+from . import integrators
+from ._kernels import KERNEL_DIGEST, pedantic_warnings_silenced, steppers
 from ._kernels.observe import FIELDS, N_FIELDS
 from ._version import __version__
 from .config import Chain, Config, Run, check_compatible, config_from_dict, shown
 from .errors import ConfigError
 from .files import atomic_write
+from .model import ChainModel
 from .result import Result, build_dataset
 
 #: Time a compiled segment runs between two returns to Python (progress, Ctrl-C) [s].
 SEGMENT_WALL_TIME = 0.25
 
 
-def _spectral_radius(matrix_fn, w):
-    return max(abs(np.linalg.eigvals(matrix_fn(w))))
-
-
-def _stability_by_bisection(matrix_fn, hi):
-    """Largest omega*dt <= hi whose amplification matrix has spectral radius <= 1."""
-    lo = 1e-3
-    tol = 1e-12
-    if _spectral_radius(matrix_fn, hi) <= 1 + tol:
-        return hi
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if _spectral_radius(matrix_fn, mid) <= 1 + tol:
-            lo = mid
-        else:
-            hi = mid
-    return lo
-
-
-def _gear5_amplification(w):
-    # x'' = -w^2 x in scaled derivatives: r <- (I + c g^T) P r
-    g = np.zeros(6)
-    g[0] = -0.5 * w * w
-    g[2] = -1.0
-    return (np.eye(6) + np.outer(steppers.GEAR5_CORRECTOR, g)) @ steppers.GEAR5_PREDICTOR
-
-
-@cache
-def gear5_stability() -> float:
-    return _stability_by_bisection(_gear5_amplification, 2.0)
-
-
-@dataclass(frozen=True)
-class IntegratorSpec:
-    """What the driver needs to know about an integrator besides its compiled step."""
-
-    name: str
-    kernel: type  # the NamedTuple that selects the compiled step
-    description: str
-
-    @property
-    def stability(self) -> float:
-        """Largest stable omega*dt on a harmonic oscillator."""
-        if self.name == "verlet":
-            return 2.0
-        if self.name == "rk4":
-            return 2.0 * math.sqrt(2.0)
-        return gear5_stability()
-
-    def velocity_scale(self, dt: float) -> float:
-        """Factor turning state row 1 into velocities [m/s]."""
-        return 1.0 / dt if self.name == "gear5" else 1.0
-
-    def initial_state(self, chain: Chain, u0, v0, inv_mass, lo, dt):
-        """State rows at t = 0 from displacements u0 [m] and velocities v0 [m/s].
-
-        Computed over the beads that move and those the rows' few couplings reach from
-        them (the rest is zero), so that a long chain at rest but for a shock costs
-        nothing here; the same bits as over the whole chain.
-        """
-        n = u0.size
-        moving = np.flatnonzero((u0 != 0.0) | (v0 != 0.0))
-        m = min(n, int(moving[-1]) + 1 + _COUPLINGS_REACHED) if moving.size else min(n, lo)
-        y = np.zeros((steppers.STATE_ROWS[self.kernel], n))
-        y[:, :m] = self._initial_rows(chain.contact, u0[:m], v0[:m], inv_mass[:m], lo, dt)
-        return y
-
-    def _initial_rows(self, law, u0, v0, inv_mass, lo, dt):
-        a0 = np.zeros_like(u0)
-        accelerations(law.kernel_law(), u0, inv_mass, a0, lo, u0.size)
-        if self.name == "verlet":
-            return np.array([u0, v0 - 0.5 * dt * a0])  # (u, v - dt/2 a): kick-drift form
-        if self.name == "rk4":
-            return np.array([u0, v0])
-        # Gear: the higher derivatives follow from the equations of motion, with the
-        # contact stiffnesses of the branch each contact is in (or entering, at delta=0).
-        # For a piecewise-linear force: u''' = J v, u'''' = J u'', u''''' = J u'''.
-        delta = u0[:-1] - u0[1:]
-        k = law.stiffness_at(delta, v0[:-1] - v0[1:], a0[:-1] - a0[1:])
-
-        def jmul(x):
-            x = x.copy()
-            x[:lo] = 0.0
-            f = k * (x[:-1] - x[1:])
-            out = (np.concatenate(([0.0], f)) - np.concatenate((f, [0.0]))) * inv_mass
-            out[:lo] = 0.0
-            return out
-
-        d3 = jmul(v0)
-        d4 = jmul(a0)
-        d5 = jmul(d3)
-        derivs = [u0, v0, a0, d3, d4, d5]
-        return np.array([dt**q / math.factorial(q) * d for q, d in enumerate(derivs)])
-
-
-# Beads kept beyond the last moving one: u'' and u''' reach one bead further, u'''' and
-# u''''' two, and the cut's last contact must be at rest; 2 is the least that gives the
-# same bits (tested), 4 leaves a margin (zeros cost nothing).
-_COUPLINGS_REACHED = 4
-
-
-INTEGRATORS: dict[str, IntegratorSpec] = {
-    "verlet": IntegratorSpec("verlet", steppers.Verlet, "velocity Verlet (symplectic)"),
-    "rk4": IntegratorSpec("rk4", steppers.RK4, "classical 4th-order Runge-Kutta"),
-    "gear5": IntegratorSpec("gear5", steppers.Gear5,
-                            "Gear 5th-order predictor-corrector (6 scaled derivatives)"),
-}
+#: the integrators by name (see :mod:`granchain.integrators`)
+INTEGRATORS = integrators.INTEGRATORS
+_gear5_amplification = integrators.gear5.amplification  # for tests
 
 
 def _steps_of(times, dt):
@@ -176,6 +71,16 @@ def simulate(chain: Chain | None = None, *, initial: tuple[Any, Any] | None = No
     return run_simulation(chain, run, initial=initial, progress=progress)
 
 
+def rerun(result: Result, *, progress: bool = False, **run_parameters) -> Result:
+    """Run again what ``result`` ran (its chain, run parameters and a user's initial state,
+    all read from the result), with ``run_parameters`` changed if given: the same
+    configuration gives the same bits."""
+    run = Run(**{**result.run.model_dump(), **run_parameters}) if run_parameters \
+        else result.run
+    check_compatible(result.chain, run)
+    return run_simulation(result.chain, run, initial=result.initial_state, progress=progress)
+
+
 def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = False,
                    checkpoint: str | os.PathLike | None = None,
                    checkpoint_every: float = 60.0) -> Result:
@@ -191,9 +96,9 @@ def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = Fal
 
 
 CHECKPOINT_FORMAT = "granchain-checkpoint"
-CHECKPOINT_VERSION = 5  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
+CHECKPOINT_VERSION = 6  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
 #                          4: Gear5 prediction in backward differences; 5: run id, kernel
-#                          digest and a SHA-256 of the contents
+#                          digest and a SHA-256 of the contents; 6: a user's initial state
 
 
 def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
@@ -206,8 +111,8 @@ def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
     if run.record_contacts:
         contacts = (run.n_steps // int(round(run.contacts_every / run.dt)) + 1) * min(
             run.contacts_first, n - 1)
-    state = (steppers.STATE_ROWS[INTEGRATORS[run.integrator].kernel]
-             + steppers.WORK_ROWS[INTEGRATORS[run.integrator].kernel] + 2) * n * 8
+    kernel = INTEGRATORS[run.integrator].kernel
+    state = (kernel.STATE_ROWS + kernel.WORK_ROWS + 2) * n * 8
     return {"memory": samples + snapshots + contacts + state + 200_000_000,
             "disk": samples + snapshots + contacts + n * 16 + 100_000}
 
@@ -250,35 +155,18 @@ class Simulation:
 
     def __init__(self, chain: Chain, run: Run, *, initial=None):
         check_resources(chain, run)
-        self.chain, self.run = chain, run
-        self.spec = INTEGRATORS[run.integrator]
+        self._bind(chain, run, chain.model(initial))
         n, dt = chain.n, run.dt
-        self.lo = 1 if chain.left_end == "held" else 0
-        self.mass = np.full(n, chain.mass)
-        self.inv_mass = 1.0 / self.mass
-        if initial is None:
-            u0 = np.zeros(n)
-            u0[0] = chain.delta0
-            v0 = np.zeros(n)
-        else:
-            u0, v0 = (np.array(x, dtype=np.float64) for x in initial)
-            if u0.shape != (n,) or v0.shape != (n,):
-                raise ConfigError(f"invalid initial state: arrays of shape ({n},) expected, "
-                                  f"got {u0.shape} and {v0.shape}")
-            if not (np.isfinite(u0).all() and np.isfinite(v0).all()):
-                raise ConfigError("invalid initial state: displacements [m] and velocities "
-                                  "[m/s] must be finite")
-            if self.lo == 1:
-                v0[0] = 0.0
-        self.window_threshold = _window_threshold(chain, run, u0, v0)
-        self.y = np.ascontiguousarray(self.spec.initial_state(chain, u0, v0, self.inv_mass,
-                                                              self.lo, dt))
-        self.work = np.zeros((steppers.WORK_ROWS[self.spec.kernel], n))
+        u0, v0 = self.model.initial_state()
+        self.initial = None if initial is None else (u0.copy(), v0.copy())
+        self.window_threshold = _window_threshold(self.model, run, u0, v0)
+        self.y = np.ascontiguousarray(self.spec.initial_state(self.model.law, u0, v0,
+                                                              self.inv_mass, self.lo, dt))
+        self.work = np.zeros((self.spec.kernel.WORK_ROWS, n))
         self.integ = self.spec.kernel(float(dt))
         moving = int(max(steppers.last_nonzero(self.y) + 1, self.lo))
         steppers.prepare_now(self.integ, self.y, self.work, self.lo, moving,
                              run.flush_subnormals)
-        self.stride = int(round(run.sample_every / dt))
         self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
         self.obs = np.array([0.0, run.front_threshold, run.leading_threshold,
                              run.max_energy_error])
@@ -302,16 +190,25 @@ class Simulation:
         self._record(0)
 
     # -- set-up shared by a fresh start and a resumption
+    def _bind(self, chain: Chain, run: Run, model: ChainModel):
+        """What a run is made of: its configuration, model and integrator."""
+        self.chain, self.run, self.model = chain, run, model
+        self.spec = INTEGRATORS[run.integrator]
+        self.lo = model.first_moving
+        self.mass = np.array(model.masses)
+        self.inv_mass = 1.0 / self.mass
+        self.stride = int(round(run.sample_every / run.dt))
+        self.n_contacts = min(run.contacts_first, model.n - 1)
+
     def _setup_schedule(self):
-        run, dt, n = self.run, self.run.dt, self.chain.n
+        run, dt = self.run, self.run.dt
         self.integ = self.spec.kernel(float(dt))
-        self.law = self.chain.contact.kernel_law()
+        self.law = self.model.law.kernel_law()
         self.v_scale = self.spec.velocity_scale(dt)
         self.snap_set = set(_steps_of(run.snapshot_times, dt))
         contact_stride = int(round(run.contacts_every / dt))
         self.contact_set = (set(range(contact_stride, run.n_steps + 1, contact_stride))
                             if run.record_contacts else set())
-        self.n_contacts = min(run.contacts_first, n - 1)
         self.events = sorted(self.snap_set | self.contact_set)
 
     def _compile(self):
@@ -326,10 +223,12 @@ class Simulation:
             if count > 1:
                 self.blocks = steppers.Blocks(count, self.run.parallel_min_beads)
         scratch = self.samples[:1].copy()
-        steppers.run_segment(self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
-                             self.lo, self.run.window, self.active, self.step_no, 0,
-                             self.stride, scratch, 0, self.v_scale, self.obs,
-                             self.run.flush_subnormals, self.blocks, self.window_threshold)
+        with pedantic_warnings_silenced():
+            steppers.run_segment(self.integ, self.law, self.y, self.work, self.inv_mass,
+                                 self.mass, self.lo, self.run.window, self.active,
+                                 self.step_no, 0, self.stride, scratch, 0, self.v_scale,
+                                 self.obs, self.run.flush_subnormals, self.blocks,
+                                 self.window_threshold)
         self.compile_s += time.perf_counter() - t0
 
     def _record(self, step_no):
@@ -442,7 +341,7 @@ class Simulation:
             "wall_time_s": self.compile_s + self.run_s,
             "bead_steps": int(self.bead_steps) if run.window else n * self.step_no,
             "window_threshold_m": self.window_threshold,
-            "dt_stability_limit": min(2.0, self.spec.stability) / chain.omega_max,
+            "dt_stability_limit": min(2.0, self.spec.stability) / self.model.omega_max,
             "granchain_version": __version__,
             "kernel_digest": KERNEL_DIGEST,
         }
@@ -455,7 +354,8 @@ class Simulation:
         state = "interrupted" if self.state == "running" else self.state
         data = build_dataset(chain, run, self.samples[:self.n_samples], FIELDS, snaps=snaps,
                              contacts=contact_map, status=state, message=self.message,
-                             diagnostics=diagnostics)
+                             diagnostics=diagnostics, model=self.model,
+                             initial=self.initial)
         data.attrs["granchain_run_id"] = self.run_id
         return Result(data)
 
@@ -513,6 +413,9 @@ class Simulation:
             "snap_v": np.array(self.snap_v, dtype=np.float64).reshape(-1, n),
             "contact_t": np.array(self.contact_t, dtype=np.float64),
             "contacts": np.array(self.contacts, dtype=np.int8).reshape(-1, self.n_contacts),
+            # a user's initial state (empty for the displaced wall): part of the model
+            "u_initial": np.empty(0) if self.initial is None else self.initial[0],
+            "v_initial": np.empty(0) if self.initial is None else self.initial[1],
         }
         arrays["sha256"] = np.frombuffer(checkpoint_digest(arrays).encode(), dtype=np.uint8)
 
@@ -539,14 +442,15 @@ class Simulation:
         if threads is not None:
             run = run.model_copy(update={"threads": int(threads)})
         self = cls.__new__(cls)
-        self.chain, self.run = chain, run
-        self.spec = INTEGRATORS[run.integrator]
-        n = chain.n
-        self.lo = 1 if chain.left_end == "held" else 0
-        self.mass = np.full(n, chain.mass)
-        self.inv_mass = 1.0 / self.mass
-        self.stride = int(round(run.sample_every / run.dt))
-        self.n_contacts = min(run.contacts_first, n - 1)
+        initial = None
+        if arrays["u_initial"].size:  # a user's initial state: part of the model
+            initial = (arrays["u_initial"], arrays["v_initial"])
+        try:
+            model = chain.model(initial)
+        except ConfigError as err:
+            raise _corrupt(path, str(err)) from None
+        self._bind(chain, run, model)
+        self.initial = initial
         _check_checkpoint_state(path, meta, arrays, self)
         if meta["kernel_digest"] != KERNEL_DIGEST:
             print(f"granchain: warning: checkpoint '{path}' was written by other kernels "
@@ -579,7 +483,8 @@ class Simulation:
 CHECKPOINT_ARRAYS = {"meta": np.uint8, "sha256": np.uint8, "y": np.float64,
                      "work": np.float64, "obs": np.float64, "samples": np.float64,
                      "snap_t": np.float64, "snap_u": np.float64, "snap_v": np.float64,
-                     "contact_t": np.float64, "contacts": np.int8}
+                     "contact_t": np.float64, "contacts": np.int8, "u_initial": np.float64,
+                     "v_initial": np.float64}
 CHECKPOINT_META = {"format": str, "format_version": int, "granchain_version": str,
                    "kernel_digest": str, "run_id": str, "config": dict, "step": int,
                    "active": int, "n_samples": int, "window_threshold": float,
@@ -692,8 +597,8 @@ def _check_checkpoint_state(path, meta, arrays, sim: Simulation) -> None:
     need(0 <= meta["bead_steps"] <= n * max(step, 1), "bead_steps out of range")
     need(meta["out"] is None or (meta["out"] and "\0" not in meta["out"]),
          "out is not a path")
-    shapes = {"y": (steppers.STATE_ROWS[sim.spec.kernel], n),
-              "work": (steppers.WORK_ROWS[sim.spec.kernel], n),
+    shapes = {"y": (sim.spec.kernel.STATE_ROWS, n),
+              "work": (sim.spec.kernel.WORK_ROWS, n),
               "obs": (4,), "samples": (n_samples, N_FIELDS)}
     snap_steps = sorted(s for s in set(_steps_of(run.snapshot_times, run.dt)) if s <= step)
     shapes.update(snap_t=(len(snap_steps),), snap_u=(len(snap_steps), n),
@@ -704,11 +609,14 @@ def _check_checkpoint_state(path, meta, arrays, sim: Simulation) -> None:
     else:
         n_maps = 0
     shapes.update(contact_t=(n_maps,), contacts=(n_maps, sim.n_contacts))
+    initial = (n,) if arrays["u_initial"].size else (0,)
+    shapes.update(u_initial=initial, v_initial=initial)
     for name, shape in shapes.items():
         need(arrays[name].shape == shape,
              f"{name} has shape {arrays[name].shape}, expected {shape}")
     # (samples may hold NaN: a front centroid with no front; their times are checked below)
-    for name in ("y", "work", "obs", "snap_t", "snap_u", "snap_v", "contact_t"):
+    for name in ("y", "work", "obs", "snap_t", "snap_u", "snap_v", "contact_t", "u_initial",
+                 "v_initial"):
         need(np.isfinite(arrays[name]).all(), f"{name} holds non-finite values")
     need(np.array_equal(arrays["snap_t"], np.array(snap_steps, dtype=np.float64) * run.dt),
          "snapshot times disagree with the configuration")
@@ -769,13 +677,13 @@ def signals_deferred(signals):
             signal.signal(sig, signal.SIG_DFL if old is None else old)
 
 
-def _window_threshold(chain: Chain, run: Run, u0, v0) -> float:
+def _window_threshold(model: ChainModel, run: Run, u0, v0) -> float:
     """The displacement [m] beyond which a bead joins the front-following window:
     run.window_tolerance times the excitation's scale max |u0| + max |v0| / omega_max
     (a velocity v0 displaces a bead by about v0 / omega); 0 (exact) without a window."""
     if not run.window:
         return 0.0
-    scale = float(np.abs(u0).max() + np.abs(v0).max() / chain.omega_max)
+    scale = float(np.abs(u0).max() + np.abs(v0).max() / model.omega_max)
     return run.window_tolerance * scale
 
 

@@ -26,9 +26,23 @@ ENGINE = "h5netcdf"
 
 
 def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, status,
-                  message, diagnostics) -> xr.Dataset:
+                  message, diagnostics, model=None, initial=None) -> xr.Dataset:
+    """The dataset of a run. ``model``: the :class:`~granchain.model.ChainModel` (default:
+    the chain's), whose per-bead masses and radii are stored; ``initial``: a user's
+    (u0, v0) at t = 0, stored so that the run can be rerun from its file."""
+    model = chain.model() if model is None else model
     t = samples[:, 0]
-    data_vars: dict[str, Any] = {}
+    data_vars: dict[str, Any] = {
+        "mass": ("bead", np.asarray(model.masses), {"long_name": "bead mass m_i",
+                                                     "units": "kg"}),
+        "radius": ("bead", np.asarray(model.beads.radii), {"long_name": "bead radius R_i",
+                                                           "units": "m"}),
+    }
+    if initial is not None:
+        data_vars["u_initial"] = ("bead", np.asarray(initial[0], dtype=np.float64), {
+            "long_name": "displacement at t = 0 (a user's initial state)", "units": "m"})
+        data_vars["v_initial"] = ("bead", np.asarray(initial[1], dtype=np.float64), {
+            "long_name": "velocity at t = 0 (a user's initial state)", "units": "m s-1"})
     for col, name in enumerate(fields[1:], start=1):
         long_name, units, dtype = SAMPLE_VARIABLES[name]
         data_vars[name] = ("t", samples[:, col].astype(dtype),
@@ -69,6 +83,7 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
         "integrator": run.integrator,
         "dt": run.dt,
         "config_json": config.to_json(),
+        "model_json": json.dumps(model.describe()),
         "chain_mass": chain.mass,
         "chain_sound_speed": chain.sound_speed,
     }
@@ -127,6 +142,19 @@ class Result:
     @property
     def run(self) -> Run:
         return self.config.run
+
+    @property
+    def initial_state(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """A user's (u0 [m], v0 [m/s]) at t = 0; None for the displaced wall."""
+        if "u_initial" not in self.data:
+            return None
+        return self.data.u_initial.values.copy(), self.data.v_initial.values.copy()
+
+    @property
+    def model(self):
+        """The :class:`~granchain.model.ChainModel` of the run (rerun it with
+        ``granchain.rerun(result)``)."""
+        return self.chain.model(self.initial_state)
 
     @property
     def status(self) -> str:

@@ -55,7 +55,9 @@ def _run_one(spec: RunSpec, path: str) -> tuple[str, float]:
 
 def cost(spec: RunSpec) -> float:
     """Rough relative cost (steps x beads x integrator factor), to start long runs first."""
-    factor = {"verlet": 1.0, "gear5": 2.5, "rk4": 6.0}[spec.run.get("integrator", "gear5")]
+    from ..integrators import INTEGRATORS
+
+    factor = INTEGRATORS[spec.run.get("integrator", "gear5")].relative_cost
     steps = spec.run["t_end"] / spec.run.get("dt", 1e-8)
     return steps * spec.chain.get("n", 1500) * factor
 

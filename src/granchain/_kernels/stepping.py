@@ -1,0 +1,189 @@
+"""The integrator protocol of the compiled loop, and the steps derived from it.
+
+An integrator is a NamedTuple (its fields: what a step needs, e.g. ``dt``) whose class
+says what the loop needs to know:
+
+- ``PASSES``: the step as a tuple of passes, each a small NamedTuple whose type selects
+  its :func:`run_pass` implementation. A pass works on beads [i0, i1) and may read the
+  neighbours that the previous pass wrote, never those that it writes itself;
+- ``STATE_ROWS`` and ``WORK_ROWS``: the rows of its state ``y[row, bead]`` and of its
+  scratch space ``work[row, bead]``;
+- ``REACH``: the beads beyond the last nonzero one that one step can disturb, plus one;
+- ``INLINE_STEP``: whether its step is inlined into the loop (False keeps it a call,
+  for steps whose inlining costs more compile time than it saves).
+
+and registers, in its own module, :func:`run_pass` for its passes and
+:func:`positions`, :func:`velocity` and :func:`prepare` for its state. :func:`step` and
+:func:`step_parallel` are then derived here, once for all: the serial step runs each
+pass over [lo, hi); the parallel step splits [lo, hi) into blocks, one per thread, and
+runs each pass on every block, with a join between passes. The same operations reach
+every element in both, so the results are the same to the bit.
+
+Beads ``lo <= i < hi`` are advanced; every other bead is left untouched, which is how a
+held bead (lo = 1) and the front-following window (hi < N, beyond which the state is
+exactly zero) are realised.
+"""
+
+import functools
+from typing import NamedTuple
+
+from numba import njit, prange
+from numba.extending import overload
+
+from .forces import accelerations
+from .fpenv import enter_flush_to_zero, leave_flush_to_zero
+
+
+def run_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    """Run pass ``p`` of ``integrator``'s step on beads [i0, i1) of a step over [lo, hi)
+    (compiled; each integrator module registers its passes)."""
+    raise NotImplementedError
+
+
+def positions(integrator, y, work):
+    """The displacements of every bead [m] at the current time (compiled)."""
+    raise NotImplementedError
+
+
+def velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale):
+    """(array, scale): the velocities of beads [0, hi) are array * scale [m/s] (compiled)."""
+    raise NotImplementedError
+
+
+def prepare(integrator, y, work, lo, hi):
+    """Turn the initial state rows into the stepping form (compiled). Beads >= hi must be
+    at rest (every row zero) and their work rows zero: they are not touched, so that a
+    long chain's untouched memory stays unallocated."""
+    raise NotImplementedError
+
+
+def passes(integrator):
+    """The integrator's PASSES (compiled)."""
+    raise NotImplementedError
+
+
+def reach(integrator):
+    """Beads beyond the last nonzero one that one step can disturb, plus one (compiled)."""
+    raise NotImplementedError
+
+
+def _class_constant(name):
+    def typer(integrator):
+        value = getattr(getattr(integrator, "instance_class", None), name, None)
+        if value is None:
+            return None
+        return lambda integrator: value
+    return typer
+
+
+overload(passes, inline="always")(_class_constant("PASSES"))
+overload(reach, inline="always")(_class_constant("REACH"))
+
+
+class Accelerations(NamedTuple):
+    """The pass work[target] = a(positions): the positions are y[0] (``stages`` False)
+    or the stage positions in work[source] (True)."""
+
+    target: int
+    stages: bool = False
+    source: int = 0
+
+
+@overload(run_pass, inline="always")
+def _run_accelerations(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    if getattr(p, "instance_class", None) is not Accelerations:
+        return None
+
+    def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+        u = work[p.source] if p.stages else y[0]
+        accelerations(law, u, inv_mass, work[p.target], i0, i1)
+    return impl
+
+
+# Steps and passes are inlined into the loop: a call costs 50 to 100 ns a step (at N = 4,
+# verlet 137 -> 90 ns a step, gear5 191 -> 129 ns), except where INLINE_STEP is False.
+def step(integrator, law, y, work, inv_mass, lo, hi, keep):
+    """Advance beads [lo, hi) by one time step (compiled only); ``keep``: the step is
+    observed or ends a segment, so the current state must be readable afterwards
+    (:func:`positions`, :func:`velocity`)."""
+    raise NotImplementedError
+
+
+def _unrolled(n_passes: int, body: str):
+    """A function running ``body`` (a call with ``p`` for the pass) for each of the
+    integrator's passes in turn: the passes form a tuple of different types, indexed with
+    constants, so every call is typed for its own pass. (numba's literal_unroll does the
+    same but fails once inlined into a loop.)"""
+    lines = ["def run(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):",
+             "    ps = passes(integrator)"]
+    lines += [f"    p = ps[{k}]\n    {body}" for k in range(n_passes)]
+    scope = {"passes": passes, "run_pass": run_pass, "_pass_in_blocks": _pass_in_blocks,
+             "__name__": __name__}
+    exec("\n".join(lines), scope)  # noqa: S102 - generated from the constants above
+    run = scope["run"]
+    # a name of its own for each generated function: compiled code is linked by symbol
+    # names made from it, and two functions of one name, each cached by another process,
+    # could be resolved to one another when both are loaded (a crash)
+    run.__name__ = run.__qualname__ = f"run_{n_passes}_passes_{_KINDS[body]}"
+    return run
+
+
+_SERIAL = "run_pass(p, integrator, law, y, work, inv_mass, lo, hi, lo, hi, keep)"
+_PARALLEL = ("_pass_in_blocks(p, integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, "
+             "keep)")
+_KINDS = {_SERIAL: "serial", _PARALLEL: "in_blocks"}
+
+
+@functools.cache
+def _runner(n_passes: int, body: str, inline: bool):
+    run = _unrolled(n_passes, body)
+    if not inline:
+        run.__name__ = run.__qualname__ = f"{run.__qualname__}_called"
+    return njit(inline="always" if inline else "never")(run)
+
+
+@overload(step, inline="always")
+def _step(integrator, law, y, work, inv_mass, lo, hi, keep):
+    cls = getattr(integrator, "instance_class", None)
+    if getattr(cls, "PASSES", None) is None:
+        return None
+    run = _runner(len(cls.PASSES), _SERIAL, getattr(cls, "INLINE_STEP", True))
+
+    def impl(integrator, law, y, work, inv_mass, lo, hi, keep):
+        run(integrator, law, y, work, inv_mass, lo, hi, 1, False, keep)
+    return impl
+
+
+@njit(cache=True, inline="always")
+def block(lo, hi, b, nblocks):
+    """Beads [i0, i1) of block b of [lo, hi) split into nblocks."""
+    size = hi - lo
+    return lo + size * b // nblocks, lo + size * (b + 1) // nblocks
+
+
+# the flush-to-zero mode is per thread, so every block sets its own
+@njit(cache=True, parallel=True)
+def _pass_in_blocks(p, integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
+    for b in prange(nblocks):
+        i0, i1 = block(lo, hi, b, nblocks)
+        old = enter_flush_to_zero(flush)
+        run_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep)
+        leave_flush_to_zero(old)
+
+
+def step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
+    """:func:`step` with the beads split into ``nblocks`` blocks run in parallel
+    (compiled only)."""
+    raise NotImplementedError
+
+
+@overload(step_parallel)
+def _step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
+    cls = getattr(integrator, "instance_class", None)
+    if getattr(cls, "PASSES", None) is None:
+        return None
+    run = _runner(len(cls.PASSES), _PARALLEL, False)
+
+    def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
+        run(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep)
+    return impl

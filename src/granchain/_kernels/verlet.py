@@ -1,0 +1,104 @@
+"""Velocity Verlet, in its kick-drift form (see :mod:`.stepping` for the protocol)."""
+
+from typing import NamedTuple
+
+from numba import njit
+from numba.extending import overload
+
+from .forces import accelerations, aligned_parts, kick
+from .stepping import positions, prepare, run_pass, velocity
+
+
+class VerletKick(NamedTuple):
+    """w += dt a(u): the velocities half a step back become half a step on."""
+
+
+class VerletDrift(NamedTuple):
+    """u += dt w."""
+
+
+class Verlet(NamedTuple):
+    """Velocity Verlet, in its kick-drift form.
+
+    y rows: u_n [m] and w = v_n - dt/2 a(u_n) [m/s], the velocity half a step back. A step
+    is w += dt a(u_n) (now v_{n+1/2}), u_{n+1} = u_n + dt w: the positions of velocity
+    Verlet, algebraically, with one force pass and two arrays (one stream fewer than
+    u, v, a). The velocity at t_n, v_n = w + dt/2 a(u_n), is formed only when observed
+    (:func:`verlet_velocity`). work row 0: that velocity.
+    """
+
+    dt: float
+
+    PASSES = (VerletKick(), VerletDrift())
+    STATE_ROWS = 2
+    WORK_ROWS = 1
+    REACH = 2  # one force evaluation a step; one bead of margin (zeros cost no bit)
+    INLINE_STEP = True
+
+
+@njit(cache=True, inline="always")
+def _verlet_drift(y, dt, i0, i1):
+    for j0, j1 in aligned_parts(i0, i1):
+        u = y[0][j0:j1]
+        w = y[1][j0:j1]
+        for i in range(u.size):
+            u[i] += dt * w[i]
+
+
+@overload(run_pass, inline="always")
+def _run_verlet_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    cls = getattr(p, "instance_class", None)
+    if cls is VerletKick:
+        def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+            kick(law, y[0], inv_mass, y[1], integrator.dt, i0, i1)
+        return impl
+    if cls is VerletDrift:
+        def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+            _verlet_drift(y, integrator.dt, i0, i1)
+        return impl
+    return None
+
+
+@njit(cache=True)
+def verlet_velocity(integrator, law, y, work, inv_mass, lo, hi):
+    """work[0] = v_n = w + dt/2 a(u_n) on [lo, hi), = w elsewhere below hi [m/s]."""
+    v = work[0]
+    w = y[1]
+    for i in range(min(lo, hi)):
+        v[i] = w[i]
+    accelerations(law, y[0], inv_mass, v, lo, hi)
+    half = 0.5 * integrator.dt
+    for j0, j1 in aligned_parts(lo, hi):
+        vs = v[j0:j1]
+        ws = w[j0:j1]
+        for i in range(vs.size):
+            vs[i] = ws[i] + half * vs[i]
+    return v
+
+
+def _is_verlet(integrator):
+    return getattr(integrator, "instance_class", None) is Verlet
+
+
+@overload(positions)
+def _verlet_positions(integrator, y, work):
+    if _is_verlet(integrator):
+        return lambda integrator, y, work: y[0]
+    return None
+
+
+@overload(velocity)
+def _verlet_velocities(integrator, law, y, work, inv_mass, lo, hi, v_scale):
+    if not _is_verlet(integrator):
+        return None
+
+    def impl(integrator, law, y, work, inv_mass, lo, hi, v_scale):
+        return verlet_velocity(integrator, law, y, work, inv_mass, lo, hi), 1.0
+    return impl
+
+
+@overload(prepare)
+def _verlet_prepare(integrator, y, work, lo, hi):
+    if _is_verlet(integrator):
+        return lambda integrator, y, work, lo, hi: None
+    return None

@@ -1,0 +1,89 @@
+"""What the driver needs to know about an integrator besides its compiled step."""
+
+from __future__ import annotations
+
+import math
+from typing import ClassVar
+
+import numpy as np
+
+from .._kernels.forces import accelerations
+
+# Beads kept beyond the last moving one when the initial state is built: u'' and u'''
+# reach one bead further, u'''' and u''''' two, and the cut's last contact must be at
+# rest; 2 is the least that gives the same bits (tested), 4 leaves a margin.
+COUPLINGS_REACHED = 4
+
+
+def spectral_radius(matrix_fn, w: float) -> float:
+    return float(max(abs(np.linalg.eigvals(matrix_fn(w)))))
+
+
+def stability_by_bisection(matrix_fn, hi: float) -> float:
+    """Largest omega*dt <= hi whose amplification matrix (on x'' = -omega^2 x) has
+    spectral radius <= 1."""
+    lo = 1e-3
+    tol = 1e-12
+    if spectral_radius(matrix_fn, hi) <= 1 + tol:
+        return hi
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if spectral_radius(matrix_fn, mid) <= 1 + tol:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+class Integrator:
+    """A fixed-step integrator: its name, its compiled kernel type (see
+    :mod:`granchain._kernels.stepping`), its stability limit and how its state starts.
+
+    Subclasses set the class attributes and :meth:`initial_rows`; an instance is
+    registered in :data:`granchain.integrators.INTEGRATORS`.
+    """
+
+    name: ClassVar[str]
+    description: ClassVar[str]
+    kernel: ClassVar[type]  # the NamedTuple selecting the compiled step
+    #: rough cost of a bead-step relative to Verlet's (to start long runs first)
+    relative_cost: ClassVar[float] = 1.0
+
+    @property
+    def stability(self) -> float:
+        """Largest stable omega*dt on a harmonic oscillator."""
+        raise NotImplementedError
+
+    def velocity_scale(self, dt: float) -> float:
+        """Factor turning the velocity row the kernel reports into m/s."""
+        return 1.0
+
+    def initial_rows(self, law, u0, v0, a0, inv_mass, lo: int, dt: float) -> np.ndarray:
+        """State rows from displacements u0 [m], velocities v0 [m/s] and accelerations
+        a0 [m/s^2] of a cut of the chain that ends at rest."""
+        raise NotImplementedError
+
+    def initial_state(self, law, u0, v0, inv_mass, lo: int, dt: float) -> np.ndarray:
+        """State rows at t = 0 from displacements u0 [m] and velocities v0 [m/s], for a
+        chain whose contact law is ``law`` (a :mod:`granchain.contact` law).
+
+        Computed over the beads that move and those the rows' few couplings reach from
+        them (the rest is zero), so that a long chain at rest but for a shock costs
+        nothing here; the same bits as over the whole chain.
+        """
+        n = u0.size
+        moving = np.flatnonzero((u0 != 0.0) | (v0 != 0.0))
+        m = min(n, int(moving[-1]) + 1 + COUPLINGS_REACHED) if moving.size else min(n, lo)
+        y = np.zeros((self.kernel.STATE_ROWS, n))
+        a0 = np.zeros(m)
+        accelerations(law.kernel_law(), u0[:m], inv_mass[:m], a0, lo, m)
+        y[:, :m] = self.initial_rows(law, u0[:m], v0[:m], a0, inv_mass[:m], lo, dt)
+        return y
+
+    def __repr__(self) -> str:
+        return f"<integrator {self.name}: {self.description}>"
+
+
+def factorial_scaled(dt: float, derivatives) -> np.ndarray:
+    """The scaled derivatives dt^q / q! d_q of a list of derivatives d_q."""
+    return np.array([dt**q / math.factorial(q) * d for q, d in enumerate(derivatives)])

@@ -1,0 +1,57 @@
+"""Gear's 5th-order predictor-corrector (six scaled derivatives)."""
+
+from functools import cache
+
+import numpy as np
+
+from .._kernels.gear5 import GEAR5_CORRECTOR, GEAR5_PREDICTOR
+from .._kernels.gear5 import Gear5 as Gear5Kernel
+from .base import Integrator, factorial_scaled, stability_by_bisection
+
+
+def amplification(w: float) -> np.ndarray:
+    """Gear5's step on x'' = -w^2 x (w = omega dt) in scaled derivatives:
+    r <- (I + c g^T) P r."""
+    g = np.zeros(6)
+    g[0] = -0.5 * w * w
+    g[2] = -1.0
+    return (np.eye(6) + np.outer(GEAR5_CORRECTOR, g)) @ GEAR5_PREDICTOR
+
+
+@cache
+def stability_limit() -> float:
+    return stability_by_bisection(amplification, 2.0)
+
+
+class Gear5(Integrator):
+    name = "gear5"
+    description = "Gear 5th-order predictor-corrector (6 scaled derivatives)"
+    kernel = Gear5Kernel
+    relative_cost = 2.5
+
+    @property
+    def stability(self) -> float:
+        return stability_limit()
+
+    def velocity_scale(self, dt: float) -> float:
+        return 1.0 / dt  # the kernel reports r_1 = dt v
+
+    def initial_rows(self, law, u0, v0, a0, inv_mass, lo, dt):
+        # The higher derivatives follow from the equations of motion, with the contact
+        # stiffnesses of the branch each contact is in (or entering, at delta = 0). For a
+        # piecewise-linear force: u''' = J v, u'''' = J u'', u''''' = J u'''.
+        delta = u0[:-1] - u0[1:]
+        k = law.stiffness_at(delta, v0[:-1] - v0[1:], a0[:-1] - a0[1:])
+
+        def jmul(x):
+            x = x.copy()
+            x[:lo] = 0.0
+            f = k * (x[:-1] - x[1:])
+            out = (np.concatenate(([0.0], f)) - np.concatenate((f, [0.0]))) * inv_mass
+            out[:lo] = 0.0
+            return out
+
+        d3 = jmul(v0)
+        d4 = jmul(a0)
+        d5 = jmul(d3)
+        return factorial_scaled(dt, [u0, v0, a0, d3, d4, d5])
