@@ -12,7 +12,7 @@ from numba import njit
 from numba.extending import overload
 
 from .forces import aligned_parts
-from .stepping import Accelerations, positions, prepare, run_pass, velocity
+from .stepping import Accelerations, StageAccelerations, positions, prepare, run_pass, velocity
 
 
 class RK4FreezeEdges(NamedTuple):
@@ -41,9 +41,9 @@ class RK4(NamedTuple):
     dt: float
 
     PASSES = (RK4FreezeEdges(), Accelerations(0), RK4Stage(0.5, 0.0, 0),
-              Accelerations(1, True, 4), RK4Stage(0.5, 0.25, 0),
-              Accelerations(2, True, 4), RK4Stage(1.0, 0.5, 1),
-              Accelerations(3, True, 4), RK4Final())
+              StageAccelerations(1, 4), RK4Stage(0.5, 0.25, 0),
+              StageAccelerations(2, 4), RK4Stage(1.0, 0.5, 1),
+              StageAccelerations(3, 4), RK4Final())
     STATE_ROWS = 2
     WORK_ROWS = 5
     REACH = 3  # two chained force evaluations a step, and one bead of margin

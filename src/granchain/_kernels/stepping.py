@@ -10,7 +10,9 @@ says what the loop needs to know:
   scratch space ``work[row, bead]``;
 - ``REACH``: the beads beyond the last nonzero one that one step can disturb, plus one;
 - ``INLINE_STEP``: whether its step is inlined into the loop (False keeps it a call,
-  for steps whose inlining costs more compile time than it saves).
+  for steps whose inlining costs more compile time than it saves);
+- optionally ``FUSED_PARALLEL_STEP``: a parallel step of its own, in place of the one
+  derived here (one parallel region for all passes, where the passes allow it).
 
 and registers, in its own module, :func:`run_pass` for its passes and
 :func:`positions`, :func:`velocity` and :func:`prepare` for its state. :func:`step` and
@@ -81,23 +83,32 @@ overload(reach, inline="always")(_class_constant("REACH"))
 
 
 class Accelerations(NamedTuple):
-    """The pass work[target] = a(positions): the positions are y[0] (``stages`` False)
-    or the stage positions in work[source] (True)."""
+    """The pass work[target] = a(y[0]): the accelerations at the current positions."""
 
     target: int
-    stages: bool = False
-    source: int = 0
+
+
+class StageAccelerations(NamedTuple):
+    """The pass work[target] = a(work[source]): the accelerations at stage positions.
+    (A type of its own, not a flag: the arrays the loop reads and writes are then known
+    when it is compiled, which RK4's four passes need to run at full speed.)"""
+
+    target: int
+    source: int
 
 
 @overload(run_pass, inline="always")
 def _run_accelerations(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-    if getattr(p, "instance_class", None) is not Accelerations:
-        return None
-
-    def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-        u = work[p.source] if p.stages else y[0]
-        accelerations(law, u, inv_mass, work[p.target], i0, i1)
-    return impl
+    cls = getattr(p, "instance_class", None)
+    if cls is Accelerations:
+        def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+            accelerations(law, y[0], inv_mass, work[p.target], i0, i1)
+        return impl
+    if cls is StageAccelerations:
+        def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+            accelerations(law, work[p.source], inv_mass, work[p.target], i0, i1)
+        return impl
+    return None
 
 
 # Steps and passes are inlined into the loop: a call costs 50 to 100 ns a step (at N = 4,
@@ -182,7 +193,9 @@ def _step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, k
     cls = getattr(integrator, "instance_class", None)
     if getattr(cls, "PASSES", None) is None:
         return None
-    run = _runner(len(cls.PASSES), _PARALLEL, False)
+    # an integrator may fuse its passes into one parallel region (FUSED_PARALLEL_STEP)
+    run = getattr(cls, "FUSED_PARALLEL_STEP", None) or _runner(len(cls.PASSES), _PARALLEL,
+                                                                 False)
 
     def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
         run(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep)

@@ -2,11 +2,12 @@
 
 from typing import NamedTuple
 
-from numba import njit
+from numba import njit, prange
 from numba.extending import overload
 
 from .forces import accelerations, aligned_parts, kick
-from .stepping import positions, prepare, run_pass, velocity
+from .fpenv import enter_flush_to_zero, leave_flush_to_zero
+from .stepping import block, positions, prepare, run_pass, velocity
 
 
 class VerletKick(NamedTuple):
@@ -102,3 +103,30 @@ def _verlet_prepare(integrator, y, work, lo, hi):
     if _is_verlet(integrator):
         return lambda integrator, y, work, lo, hi: None
     return None
+
+
+@njit(cache=True, parallel=True)
+def verlet_step_in_blocks(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
+    """The parallel step in one parallel region instead of one per pass (one fork and
+    join a step fewer): each block kicks all its beads, then drifts all but its
+    two edge beads, whose positions the neighbouring blocks' kicks may still be reading;
+    those are drifted after the join. The same operations on every element: the same
+    bits as the serial step."""
+    dt = integrator.dt
+    for b in prange(nblocks):
+        i0, i1 = block(lo, hi, b, nblocks)
+        old = enter_flush_to_zero(flush)
+        kick(law, y[0], inv_mass, y[1], dt, i0, i1)
+        _verlet_drift(y, dt, i0 + 1, i1 - 1)
+        leave_flush_to_zero(old)
+    u = y[0]
+    w = y[1]
+    for b in range(nblocks):
+        i0, i1 = block(lo, hi, b, nblocks)
+        if i1 > i0:
+            u[i0] += dt * w[i0]
+        if i1 - 1 > i0:
+            u[i1 - 1] += dt * w[i1 - 1]
+
+
+Verlet.FUSED_PARALLEL_STEP = verlet_step_in_blocks
