@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from . import integrators
-from ._kernels import KERNEL_DIGEST, pedantic_warnings_silenced, steppers
+from ._kernels import KERNEL_DIGEST, steppers
 from ._kernels.observe import FIELDS, N_FIELDS
 from ._version import __version__
 from .config import Chain, Config, Run, check_compatible, config_from_dict, shown
@@ -119,9 +119,10 @@ def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
 
 def available_memory() -> int | None:
     try:
-        for line in open("/proc/meminfo"):
-            if line.startswith("MemAvailable:"):
-                return int(line.split()[1]) * 1024
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
     except OSError:
         pass
     return None
@@ -223,12 +224,10 @@ class Simulation:
             if count > 1:
                 self.blocks = steppers.Blocks(count, self.run.parallel_min_beads)
         scratch = self.samples[:1].copy()
-        with pedantic_warnings_silenced():
-            steppers.run_segment(self.integ, self.law, self.y, self.work, self.inv_mass,
-                                 self.mass, self.lo, self.run.window, self.active,
-                                 self.step_no, 0, self.stride, scratch, 0, self.v_scale,
-                                 self.obs, self.run.flush_subnormals, self.blocks,
-                                 self.window_threshold)
+        steppers.run_segment(self.integ, self.law, self.y, self.work, self.inv_mass,
+                             self.mass, self.lo, self.run.window, self.active, self.step_no,
+                             0, self.stride, scratch, 0, self.v_scale, self.obs,
+                             self.run.flush_subnormals, self.blocks, self.window_threshold)
         self.compile_s += time.perf_counter() - t0
 
     def _record(self, step_no):

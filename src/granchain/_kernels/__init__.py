@@ -18,8 +18,6 @@ import shutil
 import sys
 import tempfile
 import time
-import warnings
-from contextlib import contextmanager
 from pathlib import Path
 
 import numba
@@ -188,15 +186,3 @@ if _cache_dir == kernel_cache_dir(base=str(Path(__file__).parent / "__pycache__"
     # each edit or upgrade of the kernels leaves a folder of a few MB behind
     prune_stale_caches(_cache_dir)
 
-
-@contextmanager
-def pedantic_warnings_silenced():
-    """While kernels compile: numba's internal "pedantic" IR check warns (a
-    NumbaIRAssumptionWarning, "variable ... is not in scope") when one inlined overload
-    appears several times in a function, as a pass does in RK4's step; the compiled code
-    is not affected (the kernels' results are checked bit for bit by the tests)."""
-    from numba.core.errors import NumbaIRAssumptionWarning
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", NumbaIRAssumptionWarning)
-        yield

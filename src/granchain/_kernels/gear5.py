@@ -11,7 +11,7 @@ from numba.extending import overload
 
 from .arith import fma
 from .forces import aligned_parts
-from .stepping import Accelerations, positions, prepare, run_pass, velocity
+from .stepping import Accelerations, positions, prepare, velocity
 
 _GEAR5_CORRECTOR_EXACT = tuple(Fraction(*c) for c in ((3, 16), (251, 360), (1, 1), (11, 18),
                                                         (1, 6), (1, 60)))
@@ -184,14 +184,12 @@ def _gear5_advance_either(y, work, h2, i0, i1, keep):
 
 
 
-@overload(run_pass, inline="always")
-def _run_gear5_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-    if getattr(p, "instance_class", None) is not Gear5Advance:
-        return None
+@njit(cache=True, inline="always")
+def _advance_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    _gear5_advance_either(y, work, 0.5 * integrator.dt * integrator.dt, i0, i1, keep)
 
-    def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-        _gear5_advance_either(y, work, 0.5 * integrator.dt * integrator.dt, i0, i1, keep)
-    return impl
+
+Gear5Advance.RUN = _advance_pass
 
 
 def _is_gear5(integrator):

@@ -12,7 +12,7 @@ from numba import njit
 from numba.extending import overload
 
 from .forces import aligned_parts
-from .stepping import Accelerations, StageAccelerations, positions, prepare, run_pass, velocity
+from .stepping import Accelerations, StageAccelerations, positions, prepare, velocity
 
 
 class RK4FreezeEdges(NamedTuple):
@@ -84,27 +84,29 @@ def _rk4_final(y, work, h, i0, i1):
             v[i] = vi + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
 
 
-@overload(run_pass, inline="always")
-def _run_rk4_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-    cls = getattr(p, "instance_class", None)
-    if cls is RK4FreezeEdges:
-        def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-            # the blocks that hold an end of [lo, hi) (empty blocks may share it)
-            if i0 == lo and lo >= 1:
-                work[4][lo - 1] = y[0][lo - 1]
-            if i1 == hi and hi < y.shape[1]:
-                work[4][hi] = y[0][hi]
-        return impl
-    if cls is RK4Stage:
-        def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-            h = integrator.dt
-            _rk4_stage(y, work, p.cv * h, p.ck * h * h, p.k_row, i0, i1)
-        return impl
-    if cls is RK4Final:
-        def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-            _rk4_final(y, work, integrator.dt, i0, i1)
-        return impl
-    return None
+@njit(cache=True, inline="always")
+def _freeze_edges_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    # the blocks that hold an end of [lo, hi) (empty blocks may share it)
+    if i0 == lo and lo >= 1:
+        work[4][lo - 1] = y[0][lo - 1]
+    if i1 == hi and hi < y.shape[1]:
+        work[4][hi] = y[0][hi]
+
+
+@njit(cache=True, inline="always")
+def _stage_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    h = integrator.dt
+    _rk4_stage(y, work, p.cv * h, p.ck * h * h, p.k_row, i0, i1)
+
+
+@njit(cache=True, inline="always")
+def _final_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    _rk4_final(y, work, integrator.dt, i0, i1)
+
+
+RK4FreezeEdges.RUN = _freeze_edges_pass
+RK4Stage.RUN = _stage_pass
+RK4Final.RUN = _final_pass
 
 
 def _is_rk4(integrator):

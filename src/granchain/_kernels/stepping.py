@@ -3,9 +3,11 @@
 An integrator is a NamedTuple (its fields: what a step needs, e.g. ``dt``) whose class
 says what the loop needs to know:
 
-- ``PASSES``: the step as a tuple of passes, each a small NamedTuple whose type selects
-  its :func:`run_pass` implementation. A pass works on beads [i0, i1) and may read the
-  neighbours that the previous pass wrote, never those that it writes itself;
+- ``PASSES``: the step as a tuple of passes, each a small NamedTuple (its fields: the
+  pass's constants) whose class attribute ``RUN`` is the pass, a compiled function
+  ``RUN(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep)``. A pass works on
+  beads [i0, i1) and may read the neighbours that the previous pass wrote, never those
+  that it writes itself;
 - ``STATE_ROWS`` and ``WORK_ROWS``: the rows of its state ``y[row, bead]`` and of its
   scratch space ``work[row, bead]``;
 - ``REACH``: the beads beyond the last nonzero one that one step can disturb, plus one;
@@ -14,8 +16,8 @@ says what the loop needs to know:
 - optionally ``FUSED_PARALLEL_STEP``: a parallel step of its own, in place of the one
   derived here (one parallel region for all passes, where the passes allow it).
 
-and registers, in its own module, :func:`run_pass` for its passes and
-:func:`positions`, :func:`velocity` and :func:`prepare` for its state. :func:`step` and
+and registers, in its own module, :func:`positions`, :func:`velocity` and
+:func:`prepare` for its state. :func:`step` and
 :func:`step_parallel` are then derived here, once for all: the serial step runs each
 pass over [lo, hi); the parallel step splits [lo, hi) into blocks, one per thread, and
 runs each pass on every block, with a join between passes. The same operations reach
@@ -37,9 +39,20 @@ from .fpenv import enter_flush_to_zero, leave_flush_to_zero
 
 
 def run_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-    """Run pass ``p`` of ``integrator``'s step on beads [i0, i1) of a step over [lo, hi)
-    (compiled; each integrator module registers its passes)."""
+    """Run pass ``p`` (its class's ``RUN``) on beads [i0, i1) of a step over [lo, hi)
+    (compiled only)."""
     raise NotImplementedError
+
+
+@overload(run_pass, inline="always")
+def _run_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    run = getattr(getattr(p, "instance_class", None), "RUN", None)
+    if run is None:
+        return None
+
+    def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+        run(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep)
+    return impl
 
 
 def positions(integrator, y, work):
@@ -59,11 +72,6 @@ def prepare(integrator, y, work, lo, hi):
     raise NotImplementedError
 
 
-def passes(integrator):
-    """The integrator's PASSES (compiled)."""
-    raise NotImplementedError
-
-
 def reach(integrator):
     """Beads beyond the last nonzero one that one step can disturb, plus one (compiled)."""
     raise NotImplementedError
@@ -78,7 +86,6 @@ def _class_constant(name):
     return typer
 
 
-overload(passes, inline="always")(_class_constant("PASSES"))
 overload(reach, inline="always")(_class_constant("REACH"))
 
 
@@ -97,18 +104,18 @@ class StageAccelerations(NamedTuple):
     source: int
 
 
-@overload(run_pass, inline="always")
-def _run_accelerations(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-    cls = getattr(p, "instance_class", None)
-    if cls is Accelerations:
-        def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-            accelerations(law, y[0], inv_mass, work[p.target], i0, i1)
-        return impl
-    if cls is StageAccelerations:
-        def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-            accelerations(law, work[p.source], inv_mass, work[p.target], i0, i1)
-        return impl
-    return None
+@njit(cache=True, inline="always")
+def _accelerations_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    accelerations(law, y[0], inv_mass, work[p.target], i0, i1)
+
+
+@njit(cache=True, inline="always")
+def _stage_accelerations_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    accelerations(law, work[p.source], inv_mass, work[p.target], i0, i1)
+
+
+Accelerations.RUN = _accelerations_pass
+StageAccelerations.RUN = _stage_accelerations_pass
 
 
 # Steps and passes are inlined into the loop: a call costs 50 to 100 ns a step (at N = 4,
@@ -120,37 +127,47 @@ def step(integrator, law, y, work, inv_mass, lo, hi, keep):
     raise NotImplementedError
 
 
-def _unrolled(n_passes: int, body: str):
-    """A function running ``body`` (a call with ``p`` for the pass) for each of the
-    integrator's passes in turn: the passes form a tuple of different types, indexed with
-    constants, so every call is typed for its own pass. (numba's literal_unroll does the
-    same but fails once inlined into a loop.)"""
-    lines = ["def run(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):",
-             "    ps = passes(integrator)"]
-    lines += [f"    p = ps[{k}]\n    {body}" for k in range(n_passes)]
-    scope = {"passes": passes, "run_pass": run_pass, "_pass_in_blocks": _pass_in_blocks,
-             "__name__": __name__}
+def _unrolled(cls, body: str, suffix: str = ""):
+    """A function running ``body`` for each of ``cls.PASSES`` in turn, ``f`` being the
+    pass's RUN and ``p`` the pass, both globals of the generated function, so that numba
+    inlines each RUN for its own pass where the function is compiled (numba's
+    literal_unroll does the like but fails once inlined into a loop; an overload per pass
+    made the loop 1.6x slower to compile)."""
+    arguments = _SIGNATURES[body]
+    lines = [f"def run({arguments}):"]
+    scope = {"_pass_in_blocks": _pass_in_blocks, "__name__": __name__}
+    for k, p in enumerate(cls.PASSES):
+        # the pass and its RUN as globals: numba freezes the pass as a constant and
+        # inlines RUN (with the pass taken from a tuple that an inlined overload returned,
+        # the inlined RUN read wrong arguments: RK4's edge pass did nothing)
+        scope[f"f{k}"], scope[f"p{k}"] = type(p).RUN, p
+        lines.append("    " + body.replace("f(p,", f"f{k}(p{k},").replace("(p,", f"(p{k},"))
     exec("\n".join(lines), scope)  # noqa: S102 - generated from the constants above
     run = scope["run"]
     # a name of its own for each generated function: compiled code is linked by symbol
     # names made from it, and two functions of one name, each cached by another process,
     # could be resolved to one another when both are loaded (a crash)
-    run.__name__ = run.__qualname__ = f"run_{n_passes}_passes_{_KINDS[body]}"
+    run.__name__ = run.__qualname__ = f"{cls.__name__}_{_KINDS[body]}_step{suffix}"
     return run
 
 
-_SERIAL = "run_pass(p, integrator, law, y, work, inv_mass, lo, hi, lo, hi, keep)"
+_SERIAL = "f(p, integrator, law, y, work, inv_mass, lo, hi, lo, hi, keep)"
 _PARALLEL = ("_pass_in_blocks(p, integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, "
              "keep)")
 _KINDS = {_SERIAL: "serial", _PARALLEL: "in_blocks"}
+_SIGNATURES = {_SERIAL: "integrator, law, y, work, inv_mass, lo, hi, keep",
+               _PARALLEL: "integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep"}
 
 
 @functools.cache
-def _runner(n_passes: int, body: str, inline: bool):
-    run = _unrolled(n_passes, body)
-    if not inline:
-        run.__name__ = run.__qualname__ = f"{run.__qualname__}_called"
-    return njit(inline="always" if inline else "never")(run)
+def _runner(cls, body: str):
+    """The passes of ``body`` as a compiled function called (not inlined) by its caller."""
+    return njit(_unrolled(cls, body, "_called"))
+
+
+@functools.cache
+def _inlined(cls):
+    return _unrolled(cls, _SERIAL)
 
 
 @overload(step, inline="always")
@@ -158,10 +175,12 @@ def _step(integrator, law, y, work, inv_mass, lo, hi, keep):
     cls = getattr(integrator, "instance_class", None)
     if getattr(cls, "PASSES", None) is None:
         return None
-    run = _runner(len(cls.PASSES), _SERIAL, getattr(cls, "INLINE_STEP", True))
+    if getattr(cls, "INLINE_STEP", True):
+        return _inlined(cls)  # the passes themselves, inlined into the loop
+    run = _runner(cls, _SERIAL)
 
     def impl(integrator, law, y, work, inv_mass, lo, hi, keep):
-        run(integrator, law, y, work, inv_mass, lo, hi, 1, False, keep)
+        run(integrator, law, y, work, inv_mass, lo, hi, keep)
     return impl
 
 
@@ -194,8 +213,7 @@ def _step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, k
     if getattr(cls, "PASSES", None) is None:
         return None
     # an integrator may fuse its passes into one parallel region (FUSED_PARALLEL_STEP)
-    run = getattr(cls, "FUSED_PARALLEL_STEP", None) or _runner(len(cls.PASSES), _PARALLEL,
-                                                                 False)
+    run = getattr(cls, "FUSED_PARALLEL_STEP", None) or _runner(cls, _PARALLEL)
 
     def impl(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
         run(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep)

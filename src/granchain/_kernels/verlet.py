@@ -7,7 +7,7 @@ from numba.extending import overload
 
 from .forces import accelerations, aligned_parts, kick
 from .fpenv import enter_flush_to_zero, leave_flush_to_zero
-from .stepping import block, positions, prepare, run_pass, velocity
+from .stepping import block, positions, prepare, velocity
 
 
 class VerletKick(NamedTuple):
@@ -46,18 +46,18 @@ def _verlet_drift(y, dt, i0, i1):
             u[i] += dt * w[i]
 
 
-@overload(run_pass, inline="always")
-def _run_verlet_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-    cls = getattr(p, "instance_class", None)
-    if cls is VerletKick:
-        def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-            kick(law, y[0], inv_mass, y[1], integrator.dt, i0, i1)
-        return impl
-    if cls is VerletDrift:
-        def impl(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-            _verlet_drift(y, integrator.dt, i0, i1)
-        return impl
-    return None
+@njit(cache=True, inline="always")
+def _kick_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    kick(law, y[0], inv_mass, y[1], integrator.dt, i0, i1)
+
+
+@njit(cache=True, inline="always")
+def _drift_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
+    _verlet_drift(y, integrator.dt, i0, i1)
+
+
+VerletKick.RUN = _kick_pass
+VerletDrift.RUN = _drift_pass
 
 
 @njit(cache=True)
