@@ -25,6 +25,7 @@ import hashlib
 import itertools
 import json
 import math
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -445,10 +446,27 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
     finally:
         if bar is not None:
             bar.close()
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        _close_quietly(client, cluster, interrupted=sys.exc_info()[0] is not None)
     return counts
+
+
+#: seconds to wait for the Dask client and cluster to close after an interruption
+CLOSE_TIMEOUT_S = 10
+
+
+def _close_quietly(client, cluster, *, interrupted: bool) -> None:
+    """Close the client and the LocalCluster. After an interruption (the signal also
+    reached the workers, which may be gone) a close that hangs or fails is abandoned
+    after CLOSE_TIMEOUT_S: every finished point is already written, and the user is
+    told how to resume (seen once: client.close() timing out after 60 s, a traceback)."""
+    for thing in (client, cluster):
+        if thing is None:
+            continue
+        try:
+            thing.close(timeout=CLOSE_TIMEOUT_S) if interrupted else thing.close()
+        except Exception:
+            if not interrupted:
+                raise
 
 
 def _quiet_local_cluster(factory, **kwargs):
