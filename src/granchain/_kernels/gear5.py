@@ -80,7 +80,7 @@ class Gear5(NamedTuple):
     predictor is a running sum, T P T^-1 = Q with Q[j, k] = 1 for k >= j, so a step is
     p_2 = (T^-1 q)_2, e as above, and the next prediction q' = Q q + (Q T C) e: 16
     floating-point operations per bead where the Nordsieck form takes 26 (the sweep is
-    1.15x faster on Zen 1, where it is then bound by its six stores). It is the textbook
+    then bound by its six stores). It is the textbook
     method, algebraically (a change of basis); the bits differ at rounding level.
     work rows: 0 the acceleration at the predicted positions; 1 u(t_n) [m] and 2
     r_1(t_n) = dt v(t_n) [m], the corrected state, written by the steps that ``keep`` it
@@ -124,7 +124,7 @@ def _gear5_start(y, i0, i1):
 def _gear5_mismatch(h2, a, x2, x3, x4, x5):
     """e = dt^2/2 a - p_2, with p_2 = (T^-1 q)_2 from the differences."""
     _, _, _, _, w4, w5 = GEAR5_R2_WEIGHTS
-    # w2 = w3 = 1/2: one addition for a multiply-add (8 % faster on Zen 1: its adders idle)
+    # w2 = w3 = 1/2: one addition for a multiply-add (the multipliers have room to spare)
     predicted_r2 = fma(0.5, x2 + x3, fma(w4, x4, w5 * x5))
     return fma(h2, a, -predicted_r2)
 
@@ -141,8 +141,8 @@ def _gear5_next(x0, x1, x2, x3, x4, x5, e):
             fma(g4, e, s4), fma(g5, e, x5))
 
 
-# Correct and predict in one sweep. Two functions, not one with a flag: a loop beside
-# the other in one function made the unflagged one 1.25x slower on Zen 1.
+# Correct and predict in one sweep. Two functions, not one with a flag: with both loops
+# in one function the compiler optimised the one without the kept state worse.
 @njit(cache=True)
 def _gear5_advance(y, work, h2, i0, i1):
     for j0, j1 in aligned_parts(i0, i1):

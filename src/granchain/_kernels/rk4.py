@@ -47,8 +47,8 @@ class RK4(NamedTuple):
     STATE_ROWS = 2
     WORK_ROWS = 5
     REACH = 3  # two chained force evaluations a step, and one bead of margin
-    # inlined, the step made the loop take twice as long to compile (37 s instead of 16
-    # on Zen 1) for 519 instead of 603 ns a step at N = 4
+    # kept a call: inlined into the loop, its nine passes doubled the loop's compile
+    # time for little gain
     INLINE_STEP = False
 
 

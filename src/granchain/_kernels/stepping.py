@@ -118,8 +118,8 @@ Accelerations.RUN = _accelerations_pass
 StageAccelerations.RUN = _stage_accelerations_pass
 
 
-# Steps and passes are inlined into the loop: a call costs 50 to 100 ns a step (at N = 4,
-# verlet 137 -> 90 ns a step, gear5 191 -> 129 ns), except where INLINE_STEP is False.
+# Steps and passes are inlined into the loop (a call costs tens of ns a step, which
+# short chains feel), except where INLINE_STEP is False.
 def step(integrator, law, y, work, inv_mass, lo, hi, keep):
     """Advance beads [lo, hi) by one time step (compiled only); ``keep``: the step is
     observed or ends a segment, so the current state must be readable afterwards
@@ -132,7 +132,7 @@ def _unrolled(cls, body: str, suffix: str = ""):
     pass's RUN and ``p`` the pass, both globals of the generated function, so that numba
     inlines each RUN for its own pass where the function is compiled (numba's
     literal_unroll does the like but fails once inlined into a loop; an overload per pass
-    made the loop 1.6x slower to compile)."""
+    made the loop much slower to compile)."""
     arguments = _SIGNATURES[body]
     lines = [f"def run({arguments}):"]
     scope = {"_pass_in_blocks": _pass_in_blocks, "__name__": __name__}
