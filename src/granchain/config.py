@@ -228,17 +228,17 @@ class Chain(_Section):
         """The :class:`~granchain.model.ChainModel` this section describes; ``initial``:
         a user's (u0 [m], v0 [m/s]) instead of the displaced wall (ConfigError, one line,
         if the arrays do not fit)."""
+        beads = Beads.uniform(self.n, self.radius, self.density)
         if initial is None:
             excitation = WallDisplacement(self.delta0)
         else:
             try:
                 excitation = InitialState(*initial)
-                excitation.initial_state(Beads.uniform(self.n, self.radius, self.density))
+                excitation.initial_state(beads)  # checked here: fails before any run
             except (TypeError, ValueError) as err:
                 raise ConfigError(f"invalid initial state: {err}") from None
-        return ChainModel(beads=Beads.uniform(self.n, self.radius, self.density),
-                          law=self.contact, left=Boundary(self.left_end), right=FREE,
-                          excitation=excitation)
+        return ChainModel(beads=beads, law=self.contact, left=Boundary(self.left_end),
+                          right=FREE, excitation=excitation)
 
 
 class Run(_Section):
