@@ -7,11 +7,12 @@ when they are pressed together. Each law here has a compiled twin in
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ._kernels.laws import BilinearLaw, NoTensionLaw
+from ._kernels.laws import BilinearLaw, FputLaw, HertzLaw, NoTensionLaw, PowerLaw, TodaLaw
 
 
 class ContactLaw:
@@ -39,15 +40,69 @@ class ContactLaw:
     def stiffness_at(self, delta, rate=0.0, accel=0.0):
         raise NotImplementedError
 
+    #: whether the law only pushes (F = 0 for delta <= 0): beads may then separate
+    pushes_only: bool = True
+
     @property
     def max_stiffness(self) -> float:
-        raise NotImplementedError
+        """The largest stiffness at any overlap [N/m] (inf when unbounded: use
+        :meth:`stiffness_bound`)."""
+        return math.inf
+
+    def stiffness_bound(self, lowest: float, highest: float) -> float:
+        """The largest dF/d(delta) [N/m] over overlaps in [lowest, highest] [m] (the
+        stability limit of a run whose overlaps stay there). Sampled densely, plus both
+        ends, which is exact for the laws here (monotone or convex stiffness)."""
+        if math.isfinite(self.max_stiffness):
+            return self.max_stiffness
+        deltas = np.linspace(lowest, highest, 1001)
+        return float(np.max(self.stiffness_at(deltas, 1.0)))
+
+    def overlap_at_energy(self, energy: float, side: float = 1.0) -> float:
+        """The overlap [m] on the side ``side`` (+1 compression, -1 traction) of zero at
+        which the contact stores ``energy`` [J]: the largest overlap a contact can reach
+        in a run that holds that much energy (inf if it never stores that much there)."""
+        return overlap_at_energy(self.energy, energy, side)
+
+    def excess_energy(self, delta, static: float):
+        """E(ds + delta) - E(ds) - F(ds) delta [J], ds = ``static`` [m]: the energy above
+        the static state of a contact pressed ds at rest, as the plain difference (good to
+        ~1e-16 E(ds) absolute: enough for bounds; the kernel's form keeps the digits)."""
+        delta = np.asarray(delta, dtype=np.float64)
+        if static == 0.0:
+            return self.energy(delta)
+        return self.energy(delta + static) - self.energy(static) - self.force(static) * delta
+
+    def against_wall(self, radius: float) -> ContactLaw:
+        """The law between a bead of radius ``radius`` [m] and a rigid flat wall of the
+        beads' material: the same law, except where the geometry enters (Hertz)."""
+        return self
 
     def kernel_law(self):
         raise NotImplementedError
 
     def describe(self) -> dict:
         raise NotImplementedError
+
+
+def overlap_at_energy(energy_of, energy: float, side: float = 1.0) -> float:
+    """The overlap x [m] of sign ``side`` with energy_of(x) = ``energy`` [J], for an
+    energy that grows away from zero (bisection to the float; inf if never reached)."""
+    if energy <= 0.0:
+        return 0.0
+    hi = 1e-12 * side
+    while not energy_of(hi) >= energy:
+        hi *= 2.0
+        if not math.isfinite(hi):
+            return math.inf * side
+    lo = 0.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if energy_of(mid) >= energy:
+            hi = mid
+        else:
+            lo = mid
+    return float(hi)
 
 
 @dataclass(frozen=True)
@@ -67,6 +122,10 @@ class BilinearContact(ContactLaw):
     stiffness: float
     traction_ratio: float
     name = "bilinear"
+
+    @property
+    def pushes_only(self) -> bool:
+        return self.traction_ratio == 0.0
 
     def force(self, delta):
         """Repulsive force [N] for overlap ``delta`` [m] (array or scalar)."""
@@ -107,5 +166,174 @@ class BilinearContact(ContactLaw):
                 "traction_ratio": self.traction_ratio}
 
 
+def _heading(delta, rate, accel):
+    """The overlaps with delta == 0 replaced by the side the contact is heading to."""
+    delta, rate, accel = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64)
+                                               for x in (delta, rate, accel)))
+    return np.where(delta != 0.0, delta, np.where(rate != 0.0, rate, accel))
+
+
+@dataclass(frozen=True)
+class PowerContact(ContactLaw):
+    """A power law that only pushes: F = A delta^p for delta > 0, 0 otherwise.
+
+    E(delta) = A delta^(p+1) / (p+1); p = 1 is the no-tension linear chain, p = 3/2 Hertz.
+
+    Args:
+        prefactor: A [N/m^p], > 0.
+        exponent: p >= 1 (dimensionless).
+    """
+
+    prefactor: float
+    exponent: float
+    name = "power"
+
+    def force(self, delta):
+        d = np.maximum(np.asarray(delta, dtype=np.float64), 0.0)
+        return self.prefactor * d ** self.exponent
+
+    def energy(self, delta):
+        d = np.maximum(np.asarray(delta, dtype=np.float64), 0.0)
+        p1 = self.exponent + 1.0
+        return self.prefactor * d ** p1 / p1
+
+    def stiffness_at(self, delta, rate=0.0, accel=0.0):
+        """dF/d(delta) = p A delta^(p-1) [N/m] (at delta = 0 as the branch heading to)."""
+        heading = _heading(delta, rate, accel)
+        d = np.maximum(np.asarray(delta, dtype=np.float64), 0.0)
+        k = self.exponent * self.prefactor * d ** (self.exponent - 1.0)
+        return np.where(heading > 0.0, k, 0.0) if self.exponent > 1.0 else \
+            np.where(heading >= 0.0, self.prefactor, 0.0)
+
+    @property
+    def max_stiffness(self) -> float:
+        return self.prefactor if self.exponent == 1.0 else math.inf
+
+    def stiffness_bound(self, lowest, highest):
+        if self.exponent == 1.0:
+            return self.prefactor
+        return float(self.stiffness_at(max(highest, 0.0), 1.0))
+
+    def kernel_law(self):
+        if self.exponent == 1.5:
+            return HertzLaw(float(self.prefactor))
+        return PowerLaw(float(self.prefactor), float(self.exponent))
+
+    def describe(self) -> dict:
+        return {"law": self.name, "prefactor": self.prefactor, "exponent": self.exponent}
+
+
+def hertz_prefactor(young: float, poisson: float, radius_1: float, radius_2: float,
+                    young_2: float | None = None, poisson_2: float | None = None) -> float:
+    """A = (4/3) E* sqrt(R_eff) [N/m^(3/2)] of two elastic spheres: 1/E* = (1 - nu1^2)/E1 +
+    (1 - nu2^2)/E2, 1/R_eff = 1/R1 + 1/R2 (R2 = inf: a flat wall)."""
+    young_2 = young if young_2 is None else young_2
+    poisson_2 = poisson if poisson_2 is None else poisson_2
+    e_star = 1.0 / ((1.0 - poisson**2) / young + (1.0 - poisson_2**2) / young_2)
+    r_eff = 1.0 / (1.0 / radius_1 + 1.0 / radius_2)
+    return 4.0 / 3.0 * e_star * math.sqrt(r_eff)
+
+
+@dataclass(frozen=True)
+class HertzContact(PowerContact):
+    """Hertz's law between two equal elastic spheres: F = A delta^(3/2),
+    A = (4/3) E* sqrt(R_eff) with E* = E / (2 (1 - nu^2)) and R_eff = R / 2.
+
+    Args (besides those of :class:`PowerContact`, computed from them):
+        young: Young's modulus E [Pa]; poisson: Poisson's ratio nu; radius: R [m].
+    """
+
+    young: float = 0.0
+    poisson: float = 0.0
+    radius: float = 0.0
+    name = "hertz"
+
+    @classmethod
+    def from_materials(cls, young: float, poisson: float, radius: float) -> HertzContact:
+        return cls(hertz_prefactor(young, poisson, radius, radius), 1.5, young, poisson,
+                   radius)
+
+    def against_wall(self, radius):
+        """A flat rigid wall of the same material: R_eff = R."""
+        return PowerContact(hertz_prefactor(self.young, self.poisson, radius, math.inf), 1.5)
+
+    def describe(self) -> dict:
+        return {"law": self.name, "young": self.young, "poisson": self.poisson,
+                "radius": self.radius, "prefactor": self.prefactor, "exponent": 1.5}
+
+
+@dataclass(frozen=True)
+class TodaContact(ContactLaw):
+    """The Toda lattice, V(r) = (a/b) e^(-b r) + a r in the extension r = -delta:
+    F(delta) = a (e^(b delta) - 1) [N], E(delta) = (a/b)(e^(b delta) - 1 - b delta) [J].
+
+    Args:
+        a: [N], > 0; b: [1/m], > 0 (the linear stiffness is a b).
+    """
+
+    a: float
+    b: float
+    name = "toda"
+    pushes_only = False
+
+    def force(self, delta):
+        return self.a * np.expm1(self.b * np.asarray(delta, dtype=np.float64))
+
+    def energy(self, delta):
+        x = self.b * np.asarray(delta, dtype=np.float64)
+        return self.a / self.b * (np.expm1(x) - x)
+
+    def stiffness_at(self, delta, rate=0.0, accel=0.0):
+        delta = np.asarray(delta, dtype=np.float64) + 0.0 * np.asarray(rate)
+        return self.a * self.b * np.exp(self.b * delta)
+
+    def stiffness_bound(self, lowest, highest):
+        return float(self.stiffness_at(highest))
+
+    def kernel_law(self):
+        return TodaLaw(float(self.a), float(self.b))
+
+    def describe(self) -> dict:
+        return {"law": self.name, "a": self.a, "b": self.b}
+
+
+@dataclass(frozen=True)
+class FputContact(ContactLaw):
+    """The FPUT lattice, V(r) = k r^2/2 + alpha r^3/3 + beta r^4/4 in the extension
+    r = -delta: F(delta) = k delta - alpha delta^2 + beta delta^3 [N].
+
+    Args:
+        stiffness: k [N/m], > 0; alpha [N/m^2]; beta [N/m^3] (FPUT-alpha: beta = 0,
+        FPUT-beta: alpha = 0).
+    """
+
+    stiffness: float
+    alpha: float
+    beta: float
+    name = "fput"
+    pushes_only = False
+
+    def force(self, delta):
+        d = np.asarray(delta, dtype=np.float64)
+        return d * (self.stiffness + d * (self.beta * d - self.alpha))
+
+    def energy(self, delta):
+        d = np.asarray(delta, dtype=np.float64)
+        return d * d * (0.5 * self.stiffness + d * (0.25 * self.beta * d - self.alpha / 3.0))
+
+    def stiffness_at(self, delta, rate=0.0, accel=0.0):
+        d = np.asarray(delta, dtype=np.float64) + 0.0 * np.asarray(rate)
+        return self.stiffness - 2.0 * self.alpha * d + 3.0 * self.beta * d * d
+
+    def kernel_law(self):
+        return FputLaw(float(self.stiffness), float(self.alpha), float(self.beta))
+
+    def describe(self) -> dict:
+        return {"law": self.name, "stiffness": self.stiffness, "alpha": self.alpha,
+                "beta": self.beta}
+
+
 #: the contact laws by name
-LAWS: dict[str, type[ContactLaw]] = {"bilinear": BilinearContact}
+LAWS: dict[str, type[ContactLaw]] = {"bilinear": BilinearContact, "power": PowerContact,
+                                     "hertz": HertzContact, "toda": TodaContact,
+                                     "fput": FputContact}

@@ -5,12 +5,19 @@ force loop is written once (:mod:`granchain._kernels.forces`) and the law is inl
 it. ``delta`` is the overlap of two neighbours, delta_{i,i+1} = u_i - u_{i+1} [m]:
 positive in compression, negative in traction (beads apart).
 
-To add a law: a NamedTuple here, one branch in each ``@overload`` below, its numpy twin in
-:mod:`granchain.reference`, and a constructor in :mod:`granchain.contact`.
+A chain whose ends or static load matter (a wall, a precompression) gets its law wrapped
+in :class:`Contacts`, which adds the static overlap to every contact and the boundary's
+force on each end bead; the plain laws are the chain with a free (or held) end and no
+load, and compile to exactly the code they did before the wrapper existed.
+
+To add a law: a NamedTuple here, one branch in each ``@overload`` below, and its numpy
+twin (the test oracle) in :mod:`granchain.contact`.
 """
 
+import math
 from typing import NamedTuple
 
+from numba import njit
 from numba.extending import overload
 
 
@@ -33,29 +40,140 @@ class NoTensionLaw(NamedTuple):
     stiffness: float  # k [N/m]
 
 
+class PowerLaw(NamedTuple):
+    """F = A max(delta, 0)^p [N], p >= 1 (no tension)."""
+
+    prefactor: float  # A [N/m^p]
+    exponent: float  # p
+
+
+class HertzLaw(NamedTuple):
+    """F = A max(delta, 0)^(3/2) [N]: PowerLaw at p = 3/2, as d sqrt(d) (a square root
+    is exactly rounded and vectorises; a power is neither)."""
+
+    prefactor: float  # A [N/m^(3/2)]
+
+
+class TodaLaw(NamedTuple):
+    """The Toda lattice: V(r) = (a/b) e^(-b r) + a r of the extension r = -delta, so
+    F = a (e^(b delta) - 1) [N] (pushes in compression, pulls, at most a, in traction)."""
+
+    a: float  # [N]
+    b: float  # [1/m]
+
+
+class FputLaw(NamedTuple):
+    """The FPUT lattice: V(r) = k r^2/2 + alpha r^3/3 + beta r^4/4 of the extension
+    r = -delta, so F = k delta - alpha delta^2 + beta delta^3 [N]."""
+
+    stiffness: float  # k [N/m]
+    alpha: float  # [N/m^2]
+    beta: float  # [N/m^3]
+
+
+class FreeEnd(NamedTuple):
+    """An end bead with nothing beyond it."""
+
+
+class WallEnd(NamedTuple):
+    """A rigid wall touching the end bead through ``law``, pressed ``static_overlap`` [m]
+    into it at rest (the precompression it holds)."""
+
+    law: object
+    static_overlap: float  # [m]
+
+
+class LoadEnd(NamedTuple):
+    """A constant force ``force`` [N] pressing the end bead into the chain (the
+    precompression, held by a load instead of a wall)."""
+
+    force: float  # [N], > 0 pushes into the chain
+
+
+class Contacts(NamedTuple):
+    """A law with every contact pressed ``static_overlap`` [m] at rest, and what holds
+    each end: :class:`FreeEnd`, :class:`WallEnd` or :class:`LoadEnd`. Displacements are
+    measured from the static state, which is therefore u = 0 exactly."""
+
+    law: object
+    static_overlap: float  # [m]
+    left: object
+    right: object
+
+
 def contact_force(law, delta):
     """Force pushing the two beads apart [N] (positive = repulsive)."""
-    raise NotImplementedError("compiled only; see granchain.reference for numpy")
+    raise NotImplementedError("compiled only; see granchain.contact for numpy")
 
 
 def contact_energy(law, delta):
-    """Elastic energy stored in the contact [J]."""
-    raise NotImplementedError("compiled only; see granchain.reference for numpy")
+    """Elastic energy stored in the contact [J] (for :class:`Contacts`: relative to the
+    static state, E(delta + ds) - E(ds) - F(ds) delta, whose sum over the chain and its
+    ends is the potential energy of the loaded chain up to a constant)."""
+    raise NotImplementedError("compiled only; see granchain.contact for numpy")
+
+
+@njit(cache=True, inline="always")
+def _expm1_minus_x(x):
+    """e^x - 1 - x to full relative precision (a series where the difference cancels)."""
+    if abs(x) < 1e-2:  # x^2/2! + ... + x^9/9!; the rest x^10/10! < 3e-27 x^2
+        term = x
+        total = 0.0
+        for k in range(2, 10):
+            term *= x / k
+            total += term
+        return total
+    return math.expm1(x) - x
+
+
+def _is(law, cls):
+    return getattr(law, "instance_class", None) is cls
 
 
 @overload(contact_force)
 def _contact_force(law, delta):
-    if law.instance_class is BilinearLaw:
+    if _is(law, BilinearLaw):
 
         def impl(law, delta):
             # branch-free so that the force loop vectorises
             return law.stiffness * (max(delta, 0.0) + law.traction_ratio * min(delta, 0.0))
 
         return impl
-    if law.instance_class is NoTensionLaw:
+    if _is(law, NoTensionLaw):
 
         def impl(law, delta):
             return law.stiffness * max(delta, 0.0)
+
+        return impl
+    if _is(law, PowerLaw):
+
+        def impl(law, delta):
+            return law.prefactor * max(delta, 0.0) ** law.exponent
+
+        return impl
+    if _is(law, HertzLaw):
+
+        def impl(law, delta):
+            d = max(delta, 0.0)
+            return law.prefactor * (d * math.sqrt(d))
+
+        return impl
+    if _is(law, TodaLaw):
+
+        def impl(law, delta):
+            return law.a * math.expm1(law.b * delta)
+
+        return impl
+    if _is(law, FputLaw):
+
+        def impl(law, delta):
+            return delta * (law.stiffness + delta * (law.beta * delta - law.alpha))
+
+        return impl
+    if _is(law, Contacts):
+
+        def impl(law, delta):
+            return contact_force(law.law, delta + law.static_overlap)
 
         return impl
     return None
@@ -63,7 +181,7 @@ def _contact_force(law, delta):
 
 @overload(contact_energy)
 def _contact_energy(law, delta):
-    if law.instance_class is BilinearLaw:
+    if _is(law, BilinearLaw):
 
         def impl(law, delta):
             push = max(delta, 0.0)
@@ -71,11 +189,257 @@ def _contact_energy(law, delta):
             return 0.5 * law.stiffness * (push * push + law.traction_ratio * pull * pull)
 
         return impl
-    if law.instance_class is NoTensionLaw:
+    if _is(law, NoTensionLaw):
 
         def impl(law, delta):
             push = max(delta, 0.0)
             return 0.5 * law.stiffness * (push * push)
 
         return impl
+    if _is(law, PowerLaw):
+
+        def impl(law, delta):
+            p1 = law.exponent + 1.0
+            return law.prefactor * max(delta, 0.0) ** p1 / p1
+
+        return impl
+    if _is(law, HertzLaw):
+
+        def impl(law, delta):
+            d = max(delta, 0.0)
+            return 0.4 * law.prefactor * (d * d * math.sqrt(d))
+
+        return impl
+    if _is(law, TodaLaw):
+        return lambda law, delta: law.a / law.b * _expm1_minus_x(law.b * delta)
+    if _is(law, FputLaw):
+
+        def impl(law, delta):
+            return delta * delta * (0.5 * law.stiffness + delta * (
+                0.25 * law.beta * delta - law.alpha / 3.0))
+
+        return impl
+    if _is(law, Contacts):
+
+        def impl(law, delta):
+            return _excess_energy(law.law, delta, law.static_overlap)
+
+        return impl
     return None
+
+
+def excess_energy(law, delta, static):
+    """E(ds + delta) - E(ds) - F(ds) delta [J]: the energy of a contact pressed ``static``
+    = ds [m] at rest, above its static state, written without the cancellation of the
+    difference (which for a wave of overlap 1e-5 ds would keep ~5 digits of it)."""
+    raise NotImplementedError
+
+
+# terms of the series (1 + y)^(p+1) / (p+1) - 1/(p+1) - y = sum_k c_k y^k, k = 2..7: used
+# for |y| < 1e-2 (the rest y^8 / 8! p^7 < 1e-17 relative), the closed form elsewhere
+_SERIES_BELOW = 1e-2
+
+
+@njit(cache=True, inline="always")
+def _power_excess(prefactor, p, delta, static):
+    if static <= 0.0:
+        d = max(delta, 0.0)
+        return prefactor * d ** (p + 1.0) / (p + 1.0)
+    y = delta / static
+    scale = prefactor * static ** (p + 1.0)
+    if y <= -1.0:  # the contact opened: E = 0 there
+        return scale * (-1.0 / (p + 1.0) - y)
+    if abs(y) < _SERIES_BELOW:
+        term = 1.0
+        total = 0.0
+        power = y
+        for k in range(2, 8):
+            term *= (p + 2.0 - k) / k  # c_k = p (p-1) ... (p-k+2) / k!
+            power *= y
+            total += term * power
+        return scale * total
+    return scale * (math.expm1((p + 1.0) * math.log1p(y)) / (p + 1.0) - y)
+
+
+@overload(excess_energy)
+def _excess_energy_overload(law, delta, static):
+    if _is(law, PowerLaw):
+        return lambda law, delta, static: _power_excess(law.prefactor, law.exponent, delta,
+                                                        static)
+    if _is(law, HertzLaw):
+        return lambda law, delta, static: _power_excess(law.prefactor, 1.5, delta, static)
+    if _is(law, NoTensionLaw):
+        return lambda law, delta, static: _power_excess(law.stiffness, 1.0, delta, static)
+    if _is(law, TodaLaw):
+
+        def impl(law, delta, static):
+            return law.a / law.b * math.exp(law.b * static) * _expm1_minus_x(law.b * delta)
+
+        return impl
+    if _is(law, FputLaw):
+
+        def impl(law, delta, static):
+            k2 = law.stiffness - 2.0 * law.alpha * static + 3.0 * law.beta * static * static
+            k3 = 3.0 * law.beta * static - law.alpha
+            return delta * delta * (0.5 * k2 + delta * (k3 / 3.0 + 0.25 * law.beta * delta))
+
+        return impl
+    if _is(law, BilinearLaw):
+
+        def impl(law, delta, static):
+            total = static + delta
+            if static > 0.0 and total >= 0.0:  # both in compression: exactly k delta^2/2
+                return 0.5 * law.stiffness * delta * delta
+            return (contact_energy(law, total) - contact_energy(law, static)
+                    - contact_force(law, static) * delta)
+
+        return impl
+    return None
+
+
+@njit(cache=True, inline="always")
+def _excess_energy(law, delta, static):
+    if static == 0.0:
+        return contact_energy(law, delta)
+    return excess_energy(law, delta, static)
+
+
+# -- the ends of the chain
+
+def left_end_force(law, u_first):
+    """Force [N] of the left boundary on bead 0 (positive: to the right)."""
+    raise NotImplementedError
+
+
+def right_end_force(law, u_last):
+    """Force [N] of the right boundary on bead N-1 (positive: to the right)."""
+    raise NotImplementedError
+
+
+def ends_energy(law, u_first, u_last):
+    """Elastic energy [J] of the wall contacts at the ends (as in :func:`contact_energy`,
+    relative to the static state); 0 for free ends and loads (whose potential the
+    contacts' relative energies already hold)."""
+    raise NotImplementedError
+
+
+def left_force(end, u):
+    """Force [N] of a left boundary ``end`` on bead 0 at displacement u [m]."""
+    raise NotImplementedError
+
+
+def right_force(end, u):
+    """Force [N] of a right boundary ``end`` on bead N-1 at displacement u [m]."""
+    raise NotImplementedError
+
+
+def left_energy(end, u):
+    raise NotImplementedError
+
+
+def right_energy(end, u):
+    raise NotImplementedError
+
+
+@overload(left_force, inline="always")
+def _left_force(end, u):
+    if _is(end, WallEnd):
+        # the wall on the left is compressed when bead 0 moves left (u < 0)
+        return lambda end, u: contact_force(end.law, end.static_overlap - u)
+    if _is(end, LoadEnd):
+        return lambda end, u: end.force
+    if _is(end, FreeEnd):
+        return lambda end, u: 0.0
+    return None
+
+
+@overload(right_force, inline="always")
+def _right_force(end, u):
+    if _is(end, WallEnd):
+        return lambda end, u: -contact_force(end.law, u + end.static_overlap)
+    if _is(end, LoadEnd):
+        return lambda end, u: -end.force
+    if _is(end, FreeEnd):
+        return lambda end, u: 0.0
+    return None
+
+
+@overload(left_energy, inline="always")
+def _left_energy(end, u):
+    if _is(end, WallEnd):
+        return lambda end, u: _excess_energy(end.law, -u, end.static_overlap)
+    return lambda end, u: 0.0
+
+
+@overload(right_energy, inline="always")
+def _right_energy(end, u):
+    if _is(end, WallEnd):
+        return lambda end, u: _excess_energy(end.law, u, end.static_overlap)
+    return lambda end, u: 0.0
+
+
+@overload(left_end_force, inline="always")
+def _left_end_force(law, u_first):
+    if _is(law, Contacts):
+        return lambda law, u_first: left_force(law.left, u_first)
+    return lambda law, u_first: 0.0
+
+
+@overload(right_end_force, inline="always")
+def _right_end_force(law, u_last):
+    if _is(law, Contacts):
+        return lambda law, u_last: right_force(law.right, u_last)
+    return lambda law, u_last: 0.0
+
+
+@overload(ends_energy, inline="always")
+def _ends_energy(law, u_first, u_last):
+    if _is(law, Contacts):
+        return lambda law, u_first, u_last: (left_energy(law.left, u_first)
+                                             + right_energy(law.right, u_last))
+    return lambda law, u_first, u_last: 0.0
+
+
+def first_acceleration(law, u0, u1, inv_mass):
+    """Acceleration of bead 0 [m/s^2]: its right contact and the left boundary."""
+    raise NotImplementedError
+
+
+def last_acceleration(law, u_prev, u_last, inv_mass):
+    """Acceleration of bead N-1 [m/s^2]: its left contact and the right boundary."""
+    raise NotImplementedError
+
+
+@overload(first_acceleration, inline="always")
+def _first_acceleration(law, u0, u1, inv_mass):
+    if _is(law, Contacts):
+        return lambda law, u0, u1, inv_mass: (
+            left_end_force(law, u0) - contact_force(law, u0 - u1)) * inv_mass
+    # a free end: the operations the paper's chain has always had
+    return lambda law, u0, u1, inv_mass: -contact_force(law, u0 - u1) * inv_mass
+
+
+@overload(last_acceleration, inline="always")
+def _last_acceleration(law, u_prev, u_last, inv_mass):
+    if _is(law, Contacts):
+        return lambda law, u_prev, u_last, inv_mass: (
+            contact_force(law, u_prev - u_last) + right_end_force(law, u_last)) * inv_mass
+    return lambda law, u_prev, u_last, inv_mass: contact_force(law, u_prev - u_last) * inv_mass
+
+
+@njit(cache=True)
+def force_of(law, delta):
+    """contact_force outside a loop (static loads, tests): the same compiled law."""
+    return contact_force(law, delta)
+
+
+@njit(cache=True)
+def energy_of(law, delta):
+    """contact_energy outside a loop (tests)."""
+    return contact_energy(law, delta)
+
+
+@njit(cache=True)
+def excess_of(law, delta, static):
+    """excess_energy outside a loop (tests)."""
+    return _excess_energy(law, delta, static)
