@@ -372,10 +372,10 @@ def test_initial_state_over_the_moving_beads_is_the_whole_chain_computation(rng,
     v0[:moving - 2] = rng.normal(scale=1e-2, size=moving - 2)
     inv_mass = np.full(300, 1.0 / chain.mass)
     spec = INTEGRATORS[name]
-    y = spec.initial_state(chain.contact, u0, v0, inv_mass, 1, DT)
+    y = spec.initial_state(chain.law, u0, v0, inv_mass, 1, DT)
     a0 = np.zeros(300)
-    forces.accelerations(chain.contact.kernel_law(), u0, inv_mass, a0, 1, 300)
-    whole = spec.initial_rows(chain.contact, u0, v0, a0, inv_mass, 1, DT)
+    forces.accelerations(chain.law.kernel_law(), u0, inv_mass, a0, 1, 300)
+    whole = spec.initial_rows(chain.law, u0, v0, a0, inv_mass, 1, DT)
     np.testing.assert_array_equal(y, whole)
     assert steppers.last_nonzero(y) == np.flatnonzero(np.any(whole != 0.0, axis=0))[-1]
     assert steppers.last_nonzero(np.zeros((2, 5))) == -1
@@ -489,7 +489,7 @@ def test_gear5_rounding_against_the_textbook_method_in_extended_precision():
     inv_mass = np.full(n, 1 / chain.mass)
     u0 = np.zeros(n)
     u0[0] = chain.delta0
-    r = INTEGRATORS["gear5"].initial_state(chain.contact, u0, np.zeros(n), inv_mass, 1, dt)
+    r = INTEGRATORS["gear5"].initial_state(chain.law, u0, np.zeros(n), inv_mass, 1, dt)
     pascal = np.array([[ld(math.comb(j, i)) for j in range(6)] for i in range(6)])
     corrector = np.array([ld(3) / 16, ld(251) / 360, ld(1), ld(11) / 18, ld(1) / 6,
                           ld(1) / 60])

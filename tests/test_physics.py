@@ -78,7 +78,7 @@ def test_no_tension_chain_never_pulls_and_bead0_never_moves():
     assert np.all(u[:, 0] == chain.delta0) and np.all(res.data.v.values[:, 0] == 0.0)
     delta = u[:, :-1] - u[:, 1:]
     assert (delta < 0).sum() > 100  # beads do separate behind the front...
-    force = chain.contact.force(delta)
+    force = chain.law.force(delta)
     assert np.all(force[delta < 0] == 0.0) and np.all(force >= 0.0)  # ...and never pull
 
 

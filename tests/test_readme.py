@@ -75,6 +75,17 @@ def test_the_python_example_runs(tmp_path, monkeypatch):
     assert (tmp_path / "run.nc").exists()
 
 
+def test_the_python_example_beyond_the_paper_runs(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = [body for lang, body in BLOCKS if lang == "python"][1]
+    namespace: dict = {}
+    exec(compile(code, "README.md", "exec"), namespace)
+    res = namespace["res"]
+    assert res.status == "completed"
+    assert res.data.contact_force.dims == ("t", "sensor")
+    assert float(res.data.wall_force.max()) > 0.0  # the wave reached the wall
+
+
 @pytest.mark.parametrize("line", [line for line in SHELL if "--help" in line])
 def test_help_lists_every_parameter(line, tmp_path):
     p = _granchain(line, tmp_path)

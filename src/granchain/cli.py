@@ -38,17 +38,42 @@ def _main(version: Annotated[bool, typer.Option("--version", callback=_version,
 
 
 def _parameter_table() -> str:
-    from .config import SECTIONS
+    from .config import NESTED, SECTIONS, UNITS
 
     lines = []
     for section, model in SECTIONS.items():
         lines.append(f"[{section}]")
         for name, field in model.model_fields.items():
+            if section == "chain" and name in NESTED:
+                continue  # its own table
             default = field.default
-            shown = ("see description" if default is None else
+            shown = ("unset" if default is None else
                      f"{default:g}" if isinstance(default, float) else repr(default))
-            lines.append(f"  {section}.{name} = {shown}: {field.description}")
+            allowed = (field.json_schema_extra or {}).get("allowed", "")
+            unit = UNITS[section].get(name, "")
+            unit = f" [{unit}]" if unit and unit != "1" else ""
+            lines.append(f"  {section}.{name} = {shown}{unit}: {field.description}"
+                         + (f"; allowed: {allowed}" if allowed else ""))
     return "\n".join(lines)
+
+
+def _describe_model(model) -> str:
+    """The law, excitation and ends in a few words (SI)."""
+    law = model.law.describe()
+    name = law.pop("law")
+    if name == "bilinear":
+        text = f"k={law['stiffness']:g} N/m, r={law['traction_ratio']:g}"
+    else:
+        text = name + " " + ", ".join(f"{k}={v:g}" for k, v in law.items()
+                                      if isinstance(v, float))
+    ex = model.excitation.as_dict()
+    kind = ex.pop("kind")
+    text += f"; {kind} " + ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                                     for k, v in ex.items() if v is not None)
+    text += f"; ends {model.left.kind}/{model.right.kind}"
+    if model.loaded:
+        text += f", precompression {model.precompression:g} N"
+    return text
 
 
 RUN_HELP = f"""Simulate one chain and write the result to a NetCDF file.
@@ -56,8 +81,9 @@ RUN_HELP = f"""Simulate one chain and write the result to a NetCDF file.
 Without CONFIG the paper's main case runs: N=1500 beads of R=5e-3 m, rho=1.9e3 kg/m^3,
 k=1e7 N/m, delta0=5e-4 m, no tension (r=0), gear5 with dt=1e-8 s up to t_end=1.4e-2 s.
 
-CONFIG is a TOML file with the sections [chain] and [run]; every key, with its default
-and SI unit, is listed below. --set section.key=value overrides any of them.
+CONFIG is a TOML file with the tables [chain], [contact], [excitation], [boundary] and
+[run]; every key, with its default, SI unit and allowed values, is listed below.
+--set section.key=value overrides any of them.
 
 \b
 {_parameter_table()}
@@ -128,10 +154,10 @@ def run(
             remove_stale_temporaries(path)
 
         chain, settings = sim.chain, sim.run
-        typer.echo(f"granchain {__version__}: N={chain.n}, k={chain.stiffness:g} N/m, "
-                   f"delta0={chain.delta0:g} m, r={chain.traction_ratio:g}, "
+        typer.echo(f"granchain {__version__}: N={chain.n}, {_describe_model(sim.model)}, "
                    f"{settings.integrator} dt={settings.dt:g} s to t_end={settings.t_end:g} s"
-                   f" (c_s = {chain.sound_speed:.2f} m/s)"
+                   + (f" (c_s = {sim.model.sound_speed:.2f} m/s)" if sim.model.sound_speed > 0
+                      else " (no linear sound: the chain is not loaded)")
                    + (f", resumed at t = {sim.step_no * settings.dt:.6g} s" if resume else "")
                    + f"; kernels ready in {prepared:.1f} s (compiled once per version and "
                    "CPU, then cached)", err=True)

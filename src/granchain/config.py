@@ -18,17 +18,24 @@ from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from .contact import BilinearContact
+from .contact import (
+    BilinearContact,
+    ContactLaw,
+    FputContact,
+    HertzContact,
+    PowerContact,
+    TodaContact,
+)
 from .errors import ConfigError
 from .integrators import INTEGRATORS
 from .model import (
-    FREE,
     Beads,
     Boundary,
     ChainModel,
     InitialState,
+    Striker,
+    VelocityKick,
     WallDisplacement,
-    highest_frequency,
     long_wave_speed,
     sphere_mass,
 )
@@ -95,6 +102,10 @@ def _format_error(model: type[BaseModel], section: str, err: ValidationError) ->
     msg = first["msg"]
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, "):]
+    if loc and loc[0] in NESTED and model is Chain:  # [contact], [excitation], [boundary]
+        model, section, loc = NESTED[loc[0]], loc[0], loc[1:]
+        if loc and loc[0].isdigit():
+            loc = []
     if not loc:  # a cross-field check: its message is complete
         return msg
     key = loc[0] if loc else ""
@@ -143,6 +154,119 @@ def _as_integer(value):
     return value  # anything else is for the strict integer check to judge
 
 
+LAW_PARAMETERS = {"bilinear": (), "power": ("prefactor", "exponent"),
+                  "hertz": ("young", "poisson"), "toda": ("a", "b"),
+                  "fput": ("alpha", "beta")}
+LAW_NAMES = tuple(LAW_PARAMETERS)
+
+
+class Contact(_Section):
+    """The contact law between neighbours (TOML table ``[contact]``). The overlap is
+    delta = u_i - u_{i+1} plus the static overlap; F > 0 pushes the beads apart.
+
+    - ``bilinear`` (the paper): k = chain.stiffness in compression, r k in traction,
+      r = chain.traction_ratio;
+    - ``power``: F = prefactor delta^exponent for delta > 0, else 0;
+    - ``hertz``: F = A delta^(3/2), A = (4/3) E* sqrt(R/2), E* = young / (2 (1 - poisson^2))
+      (equal spheres of radius chain.radius; against a wall of the same material R_eff = R);
+    - ``toda``: V(r) = (a/b) e^(-b r) + a r of the extension r = -delta;
+    - ``fput``: V(r) = k r^2/2 + alpha r^3/3 + beta r^4/4, k = chain.stiffness.
+    """
+
+    SECTION: ClassVar[str] = "contact"
+    law: Literal[LAW_NAMES] = _f("bilinear", "contact law", _one_of(LAW_NAMES))
+    prefactor: float | None = _f(None, "power law: prefactor A [N/m^exponent]",
+                                 "finite, > 0 [N/m^p]", gt=0)
+    exponent: float | None = _f(None, "power law: exponent p", "finite, >= 1", ge=1)
+    young: float | None = _f(None, "hertz: Young's modulus E [Pa]", "finite, > 0 [Pa]", gt=0)
+    poisson: float | None = _f(None, "hertz: Poisson's ratio nu", "-1 < nu < 0.5", gt=-1,
+                               lt=0.5)
+    a: float | None = _f(None, "toda: a [N]", "finite, > 0 [N]", gt=0)
+    b: float | None = _f(None, "toda: b [1/m]", "finite, > 0 [1/m]", gt=0)
+    alpha: float | None = _f(None, "fput: alpha [N/m^2] (default 0)", "finite [N/m^2]")
+    beta: float | None = _f(None, "fput: beta [N/m^3] (default 0)", "finite, >= 0 [N/m^3]",
+                            ge=0)
+
+    @model_validator(mode="after")
+    def _check(self):
+        needed = LAW_PARAMETERS[self.law]
+        for name in ("prefactor", "exponent", "young", "poisson", "a", "b", "alpha", "beta"):
+            value = getattr(self, name)
+            if name in needed and value is None and self.law != "fput":
+                raise ValueError(f"invalid [contact]: law = '{self.law}' needs contact.{name} "
+                                 f"({type(self).model_fields[name].description}); allowed: "
+                                 f"{_allowed(type(self).model_fields[name])}")
+            if name not in needed and value is not None:
+                users = [law for law, names in LAW_PARAMETERS.items() if name in names]
+                raise ValueError(f"invalid contact.{name} = {shown(value)}: not a parameter "
+                                 f"of law = '{self.law}' (it is one of {_one_of(users)})")
+        return self
+
+
+EXCITATION_KINDS = ("wall", "striker", "velocity")
+
+
+class Excitation(_Section):
+    """What sets the chain moving (TOML table ``[excitation]``).
+
+    - ``wall`` (the paper): bead 0 displaced chain.delta0 into bead 1 at t = 0;
+    - ``striker``: bead 0 moves at ``velocity`` [m/s] into the chain at rest, with its own
+      ``mass`` [kg] if given (default: a bead's); the left end is then free by default;
+    - ``velocity``: the beads ``beads`` move at ``velocity`` [m/s] at t = 0.
+    """
+
+    SECTION: ClassVar[str] = "excitation"
+    kind: Literal[EXCITATION_KINDS] = _f("wall", "kind of excitation",
+                                         _one_of(EXCITATION_KINDS))
+    velocity: float | None = _f(None, "striker or velocity: initial velocity [m/s]",
+                                "finite [m/s]; > 0 for a striker")
+    mass: float | None = _f(None, "striker: its mass [kg] (default: a bead's)",
+                            "finite, > 0 [kg]", gt=0)
+    beads: list[int] | None = _f(None, "velocity: the beads set moving",
+                                 "bead indices in [0, chain.n)")
+
+    @model_validator(mode="after")
+    def _check(self):
+        kind = self.kind
+        if kind in ("striker", "velocity") and self.velocity is None:
+            raise ValueError(f"invalid [excitation]: kind = '{kind}' needs excitation.velocity "
+                             "[m/s]; allowed: finite" + (", > 0" if kind == "striker" else ""))
+        if kind == "striker" and not self.velocity > 0:
+            raise ValueError(f"invalid excitation.velocity = {self.velocity!r}: a striker "
+                             "moves into the chain; allowed: finite, > 0 [m/s]")
+        if kind == "velocity" and not self.beads:
+            raise ValueError("invalid [excitation]: kind = 'velocity' needs excitation.beads, "
+                             "a non-empty list of bead indices")
+        for name, kinds in (("velocity", ("striker", "velocity")), ("mass", ("striker",)),
+                            ("beads", ("velocity",))):
+            if getattr(self, name) is not None and kind not in kinds:
+                raise ValueError(f"invalid excitation.{name}: not a parameter of kind = "
+                                 f"'{kind}' (it is one of {_one_of(kinds)})")
+        return self
+
+
+class Boundaries(_Section):
+    """The ends of the chain and its static load (TOML table ``[boundary]``).
+
+    ``left``: "held" (bead 0 never moves: the paper), "free", or "wall" (a rigid wall of
+    the beads' material); default: chain.left_end if given, else "held" for the wall
+    excitation and "free" for the others. ``right``: "free" or "wall".
+    ``precompression`` F0 [N]: every contact carries F0 at rest; a wall end holds it
+    through its static overlap, a free end by a constant force F0 into the chain.
+    """
+
+    SECTION: ClassVar[str] = "boundary"
+    left: Literal["held", "free", "wall"] | None = _f(
+        None, "left end: held, free or wall", "'held', 'free' or 'wall'")
+    right: Literal["free", "wall"] = _f("free", "right end: free or wall", "'free' or 'wall'")
+    precompression: float = _f(0.0, "static force F0 on every contact [N]",
+                               "finite, >= 0 [N]", ge=0)
+
+
+NESTED: dict[str, type[_Section]] = {"contact": Contact, "excitation": Excitation,
+                                     "boundary": Boundaries}
+
+
 class Chain(_Section):
     """A chain of N equal beads, initially just touching, with bilinear contacts.
 
@@ -167,9 +291,15 @@ class Chain(_Section):
                        "0 <= delta0 < 2*radius [m]", ge=0)
     traction_ratio: float = _f(0.0, "stiffness in traction over stiffness in compression, r",
                                "0 <= r <= 1 (0: no tension, 1: harmonic)", ge=0, le=1)
-    left_end: Literal["held", "free"] = _f(
-        "held", "bead 0 held at u0 = delta0 ('held', the paper) or free ('free')",
+    left_end: Literal["held", "free"] | None = _f(
+        None, "bead 0 held at u0 = delta0 ('held', the paper) or free ('free'); the same "
+        "as boundary.left (default: 'held' for the wall excitation, else 'free')",
         "'held' or 'free'")
+    contact: Contact = Field(default_factory=Contact, description="the [contact] table")
+    excitation: Excitation = Field(default_factory=Excitation,
+                                   description="the [excitation] table")
+    boundary: Boundaries = Field(default_factory=Boundaries,
+                                 description="the [boundary] table")
 
     @field_validator("n", mode="before")
     @classmethod
@@ -178,6 +308,24 @@ class Chain(_Section):
 
     @model_validator(mode="after")
     def _check(self):
+        left, given = self.boundary.left, self.left_end
+        if left is not None and given is not None and left != given:
+            raise ValueError(f"invalid boundary.left = {left!r}: chain.left_end = {given!r} "
+                             "says otherwise; give one of them")
+        if self.left == "held" and self.excitation.kind == "striker":
+            raise ValueError("invalid boundary.left = 'held': the striker is bead 0, which a "
+                             "held end keeps still; allowed: 'free' or 'wall'")
+        if self.excitation.kind == "velocity":
+            bad = [i for i in self.excitation.beads if not 0 <= i < self.n]
+            if bad:
+                raise ValueError(f"invalid excitation.beads entry {bad[0]!r}: outside the "
+                                 f"chain; allowed: bead indices in [0, {self.n - 1}]")
+            if self.left == "held" and 0 in self.excitation.beads:
+                raise ValueError("invalid excitation.beads entry 0: bead 0 is held "
+                                 "(boundary.left = 'held'); allowed: beads 1..n-1, or a free "
+                                 "left end")
+        if self.excitation.kind == "velocity" and not math.isfinite(self.excitation.velocity):
+            raise ValueError("invalid excitation.velocity: allowed: finite [m/s]")
         if not self.delta0 < 2 * self.radius:
             raise ValueError(f"invalid chain.delta0 = {self.delta0!r}: must be below "
                               f"2*radius = {2 * self.radius!r}; allowed: "
@@ -188,13 +336,15 @@ class Chain(_Section):
                              f"{self.density!r}: the bead mass rho 4/3 pi R^3 = {mass!r} kg "
                              "is not a normal float64; allowed: radius and density giving "
                              "2.2e-308 <= mass < 1.8e308 [kg]")
+        if self.contact.law != "bilinear":
+            return self  # omega_max depends on the excitation: see check_compatible
         omega = self.omega_max
         if not sys.float_info.min <= omega < math.inf:
             raise ValueError(f"invalid chain.stiffness = {self.stiffness!r}: the highest "
                              f"frequency 2 sqrt(k/m) = {omega!r} rad/s (m = {mass:.3g} kg) is "
                              "not a normal float64; allowed: stiffness and mass giving "
                              "2.2e-308 <= omega_max < 1.8e308 [rad/s]")
-        if self.delta0 > DELTA0_WARN_FRACTION * self.radius:
+        if self.delta0 > DELTA0_WARN_FRACTION * self.radius and self.excitation.kind == "wall":
             warnings.warn(f"chain.delta0 = {self.delta0} m exceeds {DELTA0_WARN_FRACTION} R: "
                           "a linear contact is a small-overlap model", stacklevel=4)
         return self
@@ -205,18 +355,42 @@ class Chain(_Section):
         return sphere_mass(self.radius, self.density)
 
     @property
-    def contact(self) -> BilinearContact:
+    def left(self) -> str:
+        """The left end: boundary.left, chain.left_end, or the excitation's default."""
+        if self.boundary.left is not None:
+            return self.boundary.left
+        if self.left_end is not None:
+            return self.left_end
+        return "held" if self.excitation.kind == "wall" else "free"
+
+    @property
+    def law(self) -> ContactLaw:
+        """The contact law (a :mod:`granchain.contact` object, numpy)."""
+        c = self.contact
+        if c.law == "power":
+            return PowerContact(c.prefactor, c.exponent)
+        if c.law == "hertz":
+            return HertzContact.from_materials(c.young, c.poisson, self.radius)
+        if c.law == "toda":
+            return TodaContact(c.a, c.b)
+        if c.law == "fput":
+            return FputContact(self.stiffness, c.alpha or 0.0, c.beta or 0.0)
         return BilinearContact(self.stiffness, self.traction_ratio)
 
     @property
     def sound_speed(self) -> float:
-        """Long-wave sound speed c_s = 2R sqrt(k/m) of the compressed chain [m/s]."""
-        return long_wave_speed(self.radius, self.stiffness, self.mass)
+        """Long-wave sound speed c_s = 2R sqrt(K/m) of the chain at rest [m/s]: K = k for
+        the paper's bilinear law, dF/d(delta) at the static overlap otherwise (0 for an
+        unloaded power law with p > 1)."""
+        if self.contact.law == "bilinear" and self.boundary.precompression == 0.0:
+            return long_wave_speed(self.radius, self.stiffness, self.mass)
+        return self.model().sound_speed
 
     @property
     def omega_max(self) -> float:
-        """Highest angular frequency of the chain, 2 sqrt(k_max/m) [rad/s]."""
-        return highest_frequency(self.contact.max_stiffness, self.mass)
+        """Highest angular frequency of the chain, 2 sqrt(K_max/m_min) [rad/s]
+        (:attr:`granchain.model.ChainModel.omega_max`)."""
+        return self.model().omega_max
 
     def rest_positions(self):
         """x_i0 = (2i+1) R [m], shape [n]."""
@@ -229,16 +403,26 @@ class Chain(_Section):
         a user's (u0 [m], v0 [m/s]) instead of the displaced wall (ConfigError, one line,
         if the arrays do not fit)."""
         beads = Beads.uniform(self.n, self.radius, self.density)
-        if initial is None:
-            excitation = WallDisplacement(self.delta0)
-        else:
+        ex = self.excitation
+        if initial is not None:
             try:
                 excitation = InitialState(*initial)
                 excitation.initial_state(beads)  # checked here: fails before any run
             except (TypeError, ValueError) as err:
                 raise ConfigError(f"invalid initial state: {err}") from None
-        return ChainModel(beads=beads, law=self.contact, left=Boundary(self.left_end),
-                          right=FREE, excitation=excitation)
+        elif ex.kind == "striker":
+            excitation = Striker(float(ex.velocity), None if ex.mass is None else float(ex.mass))
+        elif ex.kind == "velocity":
+            excitation = VelocityKick(tuple(int(i) for i in ex.beads), float(ex.velocity))
+        else:
+            excitation = WallDisplacement(self.delta0)
+        try:
+            return ChainModel(beads=excitation.beads(beads), law=self.law,
+                              left=Boundary(self.left), right=Boundary(self.boundary.right),
+                              excitation=excitation,
+                              precompression=float(self.boundary.precompression))
+        except ValueError as err:
+            raise ConfigError(f"invalid chain: {err}") from None
 
 
 class Run(_Section):
@@ -278,6 +462,9 @@ class Run(_Section):
                       "integer >= 1", ge=1)
     parallel_min_beads: int = _f(50_000, "use the threads once this many beads are computed",
                                  "integer >= 2", ge=2)
+    sensors: list[int] = _f([], "contacts whose force is sampled every sample_every "
+                            "(variable contact_force(t, sensor))",
+                            "contact indices in [0, chain.n - 2]")
 
     @field_validator("contacts_first", "threads", "parallel_min_beads", mode="before")
     @classmethod
@@ -341,24 +528,38 @@ class Config(BaseModel):
     run: Run = Field(default_factory=Run)
 
     def as_dict(self) -> dict[str, Any]:
+        """{"chain": {..., "contact": {...}, "excitation": {...}, "boundary": {...}},
+        "run": {...}}: what results and checkpoints store."""
         return {"chain": self.chain.as_dict(), "run": self.run.as_dict()}
+
+    def sections(self) -> dict[str, dict[str, Any]]:
+        """The configuration as its TOML file's tables: chain, contact, excitation,
+        boundary, run."""
+        chain = self.chain.as_dict()
+        nested = {name: chain.pop(name) for name in NESTED}
+        return {"chain": chain, **nested, "run": self.run.as_dict()}
 
     def to_json(self) -> str:
         return json.dumps(self.as_dict(), sort_keys=True)
 
 
-SECTIONS: dict[str, type[_Section]] = {"chain": Chain, "run": Run}
+SECTIONS: dict[str, type[_Section]] = {"chain": Chain, **NESTED, "run": Run}
 
 #: UDUNITS units of every parameter (CF conventions); "1" for dimensionless numbers and
 #: counts, "" for names and switches
 UNITS: dict[str, dict[str, str]] = {
     "chain": {"n": "1", "radius": "m", "density": "kg m-3", "stiffness": "N m-1",
               "delta0": "m", "traction_ratio": "1", "left_end": ""},
+    "contact": {"law": "", "prefactor": "N m-p (p = contact.exponent)", "exponent": "1",
+                "young": "Pa", "poisson": "1", "a": "N", "b": "m-1", "alpha": "N m-2",
+                "beta": "N m-3"},
+    "excitation": {"kind": "", "velocity": "m s-1", "mass": "kg", "beads": "1"},
+    "boundary": {"left": "", "right": "", "precompression": "N"},
     "run": {"t_end": "s", "dt": "s", "integrator": "", "snapshots": "s", "sample_every": "s",
             "record_contacts": "", "contacts_every": "s", "contacts_first": "1",
             "front_threshold": "1", "leading_threshold": "1", "window": "",
             "window_tolerance": "1", "flush_subnormals": "", "max_energy_error": "1",
-            "threads": "1", "parallel_min_beads": "1"},
+            "threads": "1", "parallel_min_beads": "1", "sensors": "1"},
 }
 
 
@@ -402,7 +603,13 @@ def config_from_dict(data: dict[str, Any]) -> Config:
                               f"(known: {', '.join(f'[{s}]' for s in SECTIONS)})")
         if not isinstance(body, dict):
             raise ConfigError(f"invalid [{shorten(section)}]: expected a table of key = value")
-    chain = Chain(**data.get("chain", {}))
+    chain_data = dict(data.get("chain", {}))
+    for name in NESTED:
+        if name in chain_data and name in data:
+            raise ConfigError(f"[{name}] is given twice: as its own table and as chain.{name}")
+        if name in data:
+            chain_data[name] = data[name]
+    chain = Chain(**chain_data)
     run = Run(**data.get("run", {}))
     check_compatible(chain, run)
     return Config(chain=chain, run=run)
@@ -426,12 +633,28 @@ def stability_limit(integrator: str) -> float:
     return INTEGRATORS[integrator].stability
 
 
-def check_compatible(chain: Chain, run: Run) -> None:
-    """Cross-checks between chain and run: the time step against the stiffest spring."""
+def check_compatible(chain: Chain, run: Run, model: ChainModel | None = None) -> None:
+    """Cross-checks between chain and run: the time step against the stiffest contact
+    (for laws whose stiffness grows with the overlap: at the largest overlap the
+    excitation's energy allows, see ChainModel.overlap_range), and the sensors."""
+    for j in run.sensors:
+        if not 0 <= j < chain.n - 1:
+            raise ConfigError(f"invalid run.sensors entry {j!r}: outside the chain; allowed: "
+                              f"contact indices in [0, {chain.n - 2}]")
+    model = chain.model() if model is None else model
     limit = min(2.0, stability_limit(run.integrator))
-    dt_max = limit / chain.omega_max
+    try:
+        omega = model.omega_max
+    except ValueError as err:
+        raise ConfigError(f"invalid chain: {err}") from None
+    if not omega < math.inf:
+        raise ConfigError("invalid [excitation]: its energy exceeds what the contact law can "
+                          "hold (no largest overlap), so no time step is stable")
+    dt_max = limit / omega if omega > 0 else math.inf
     if run.dt >= dt_max:
+        how = "2 sqrt(k/m)" if chain.contact.law == "bilinear" else \
+            "2 sqrt(K_max/m_min), K_max the stiffness at the largest overlap"
         raise ConfigError(
             f"invalid run.dt = {run.dt!r}: above the stability limit of {run.integrator} for "
-            f"this chain, {limit:.3g}/omega_max = {dt_max:.4g} s (omega_max = 2 sqrt(k/m) = "
-            f"{chain.omega_max:.5g} rad/s); allowed: 0 < dt < {dt_max:.4g} [s]")
+            f"this chain, {limit:.3g}/omega_max = {dt_max:.4g} s (omega_max = {how} = "
+            f"{omega:.5g} rad/s); allowed: 0 < dt < {dt_max:.4g} [s]")

@@ -96,9 +96,10 @@ def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = Fal
 
 
 CHECKPOINT_FORMAT = "granchain-checkpoint"
-CHECKPOINT_VERSION = 6  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
+CHECKPOINT_VERSION = 7  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
 #                          4: Gear5 prediction in backward differences; 5: run id, kernel
-#                          digest and a SHA-256 of the contents; 6: a user's initial state
+#                          digest and a SHA-256 of the contents; 6: a user's initial state;
+#                          7: sensors, wall force and maxima
 
 
 def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
@@ -156,12 +157,15 @@ class Simulation:
 
     def __init__(self, chain: Chain, run: Run, *, initial=None):
         check_resources(chain, run)
-        self._bind(chain, run, chain.model(initial))
+        model = chain.model(initial)
+        if initial is not None:  # a user's state sets the largest overlap, hence dt's limit
+            check_compatible(chain, run, model)
+        self._bind(chain, run, model)
         n, dt = chain.n, run.dt
         u0, v0 = self.model.initial_state()
         self.initial = None if initial is None else (u0.copy(), v0.copy())
         self.window_threshold = _window_threshold(self.model, run, u0, v0)
-        self.y = np.ascontiguousarray(self.spec.initial_state(self.model.law, u0, v0,
+        self.y = np.ascontiguousarray(self.spec.initial_state(self.model, u0, v0,
                                                               self.inv_mass, self.lo, dt))
         self.work = np.zeros((self.spec.kernel.WORK_ROWS, n))
         self.integ = self.spec.kernel(float(dt))
@@ -172,6 +176,13 @@ class Simulation:
         self.obs = np.array([0.0, run.front_threshold, run.leading_threshold,
                              run.max_energy_error])
         self.active = moving
+        # maxima over the samples start from the state at t = 0 (beads the run never
+        # reaches keep it)
+        maxima = np.zeros((2, n))
+        maxima[0] = v0
+        maxima[1, :-1] = self.model.contact_forces(u0)
+        self.probes = steppers.Probes(self.sensors, np.zeros((self.samples.shape[0],
+                                                              1 + self.sensors.size)), maxima)
         self.step_no, self.n_samples, self.bead_steps = 0, 1, 0
         self.state, self.message = "running", "running"
         self.snap_t, self.snap_u, self.snap_v = [], [], []
@@ -186,7 +197,7 @@ class Simulation:
         for _ in range(2):  # the second time with E(0) known
             steppers.observe_now(self.integ, law, self.y, self.work, self.inv_mass, self.mass,
                                  self.lo, self.active, self.v_scale, self.obs,
-                                 self.samples[0], run.flush_subnormals)
+                                 self.samples[0], run.flush_subnormals, self.probes, 0)
             self.obs[0] = self.samples[0, 1]  # E(0)
         self._record(0)
 
@@ -200,11 +211,12 @@ class Simulation:
         self.inv_mass = 1.0 / self.mass
         self.stride = int(round(run.sample_every / run.dt))
         self.n_contacts = min(run.contacts_first, model.n - 1)
+        self.sensors = np.array(run.sensors, dtype=np.int64)
 
     def _setup_schedule(self):
         run, dt = self.run, self.run.dt
         self.integ = self.spec.kernel(float(dt))
-        self.law = self.model.law.kernel_law()
+        self.law = self.model.kernel_law()
         self.v_scale = self.spec.velocity_scale(dt)
         self.snap_set = set(_steps_of(run.snapshot_times, dt))
         contact_stride = int(round(run.contacts_every / dt))
@@ -224,10 +236,13 @@ class Simulation:
             if count > 1:
                 self.blocks = steppers.Blocks(count, self.run.parallel_min_beads)
         scratch = self.samples[:1].copy()
+        probes = steppers.Probes(self.sensors, self.probes.values[:1].copy(),
+                                 self.probes.maxima[:, :0].copy())
         steppers.run_segment(self.integ, self.law, self.y, self.work, self.inv_mass,
                              self.mass, self.lo, self.run.window, self.active, self.step_no,
                              0, self.stride, scratch, 0, self.v_scale, self.obs,
-                             self.run.flush_subnormals, self.blocks, self.window_threshold)
+                             self.run.flush_subnormals, self.blocks, self.window_threshold,
+                             probes)
         self.compile_s += time.perf_counter() - t0
 
     def _record(self, step_no):
@@ -297,7 +312,7 @@ class Simulation:
                     self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
                     self.lo, run.window, self.active, start, target - start,
                     self.stride, self.samples, self.n_samples, self.v_scale, self.obs,
-                    run.flush_subnormals, self.blocks, self.window_threshold)
+                    run.flush_subnormals, self.blocks, self.window_threshold, self.probes)
                 elapsed = time.perf_counter() - t0
                 self.run_s += elapsed
                 step_no = self.step_no
@@ -354,7 +369,9 @@ class Simulation:
         data = build_dataset(chain, run, self.samples[:self.n_samples], FIELDS, snaps=snaps,
                              contacts=contact_map, status=state, message=self.message,
                              diagnostics=diagnostics, model=self.model,
-                             initial=self.initial)
+                             initial=self.initial,
+                             probes=(self.sensors, self.probes.values[:self.n_samples],
+                                     self.probes.maxima))
         data.attrs["granchain_run_id"] = self.run_id
         return Result(data)
 
@@ -415,6 +432,8 @@ class Simulation:
             # a user's initial state (empty for the displaced wall): part of the model
             "u_initial": np.empty(0) if self.initial is None else self.initial[0],
             "v_initial": np.empty(0) if self.initial is None else self.initial[1],
+            "probe_values": self.probes.values[:self.n_samples],
+            "maxima": self.probes.maxima,
         }
         arrays["sha256"] = np.frombuffer(checkpoint_digest(arrays).encode(), dtype=np.uint8)
 
@@ -460,6 +479,10 @@ class Simulation:
         self.obs = arrays["obs"].copy()
         self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
         self.samples[:meta["n_samples"]] = arrays["samples"]
+        values = np.zeros((self.samples.shape[0], 1 + self.sensors.size))
+        values[:meta["n_samples"]] = arrays["probe_values"]
+        self.probes = steppers.Probes(self.sensors, values,
+                                      np.ascontiguousarray(arrays["maxima"]))
         self.step_no, self.active = meta["step"], meta["active"]
         self.window_threshold = float(meta["window_threshold"])
         self.n_samples, self.bead_steps = meta["n_samples"], meta["bead_steps"]
@@ -483,7 +506,8 @@ CHECKPOINT_ARRAYS = {"meta": np.uint8, "sha256": np.uint8, "y": np.float64,
                      "work": np.float64, "obs": np.float64, "samples": np.float64,
                      "snap_t": np.float64, "snap_u": np.float64, "snap_v": np.float64,
                      "contact_t": np.float64, "contacts": np.int8, "u_initial": np.float64,
-                     "v_initial": np.float64}
+                     "v_initial": np.float64, "probe_values": np.float64,
+                     "maxima": np.float64}
 CHECKPOINT_META = {"format": str, "format_version": int, "granchain_version": str,
                    "kernel_digest": str, "run_id": str, "config": dict, "step": int,
                    "active": int, "n_samples": int, "window_threshold": float,
@@ -609,13 +633,14 @@ def _check_checkpoint_state(path, meta, arrays, sim: Simulation) -> None:
         n_maps = 0
     shapes.update(contact_t=(n_maps,), contacts=(n_maps, sim.n_contacts))
     initial = (n,) if arrays["u_initial"].size else (0,)
-    shapes.update(u_initial=initial, v_initial=initial)
+    shapes.update(u_initial=initial, v_initial=initial,
+                  probe_values=(n_samples, 1 + len(run.sensors)), maxima=(2, n))
     for name, shape in shapes.items():
         need(arrays[name].shape == shape,
              f"{name} has shape {arrays[name].shape}, expected {shape}")
     # (samples may hold NaN: a front centroid with no front; their times are checked below)
     for name in ("y", "work", "obs", "snap_t", "snap_u", "snap_v", "contact_t", "u_initial",
-                 "v_initial"):
+                 "v_initial", "probe_values", "maxima"):
         need(np.isfinite(arrays[name]).all(), f"{name} holds non-finite values")
     need(np.array_equal(arrays["snap_t"], np.array(snap_steps, dtype=np.float64) * run.dt),
          "snapshot times disagree with the configuration")

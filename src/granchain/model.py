@@ -14,13 +14,14 @@ beads are pressed together.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
 
-from .contact import BilinearContact
+from .contact import ContactLaw, overlap_at_energy
 
 
 def sphere_mass(radius: float, density: float) -> float:
@@ -80,10 +81,13 @@ class Beads:
 @dataclass(frozen=True)
 class Boundary:
     """An end of the chain. ``held``: the end bead does not move (its displacement stays
-    what the excitation sets); otherwise the end is free."""
+    what the excitation sets); ``free``: nothing beyond it (or, with a precompression, a
+    constant force F0 pressing it into the chain); ``wall``: a rigid flat wall of the
+    beads' material, touching the end bead through the contact law (pressed into it by
+    the precompression's static overlap)."""
 
     kind: str
-    KINDS: ClassVar[tuple[str, ...]] = ("held", "free")
+    KINDS: ClassVar[tuple[str, ...]] = ("held", "free", "wall")
 
     def __post_init__(self):
         if self.kind not in self.KINDS:
@@ -96,12 +100,19 @@ class Boundary:
 
 HELD = Boundary("held")
 FREE = Boundary("free")
+WALL = Boundary("wall")
 
 
 class Excitation:
     """What sets the chain in motion: the state at t = 0 (and, later, forces in time)."""
 
     kind: ClassVar[str]
+    #: whether it sets bead 0 moving (then the left end cannot be held)
+    moves_first_bead: ClassVar[bool] = False
+
+    def beads(self, beads: Beads) -> Beads:
+        """The beads as the excitation leaves them (a striker of its own mass)."""
+        return beads
 
     def initial_state(self, beads: Beads) -> tuple[np.ndarray, np.ndarray]:
         """(u0 [m], v0 [m/s]), arrays of shape [n]."""
@@ -128,6 +139,55 @@ class WallDisplacement(Excitation):
         return {"kind": self.kind, "delta0": self.delta0}
 
 
+@dataclass(frozen=True)
+class Striker(Excitation):
+    """Bead 0 is a striker: it moves at ``velocity`` [m/s] towards bead 1 at t = 0, with
+    its own ``mass`` [kg] (None: that of a bead); beads 1... are at rest, just touching.
+    """
+
+    velocity: float
+    mass: float | None = None
+    kind: ClassVar[str] = "striker"
+    moves_first_bead: ClassVar[bool] = True
+
+    def beads(self, beads):
+        if self.mass is None:
+            return beads
+        masses = np.array(beads.masses)
+        masses[0] = self.mass
+        return Beads(masses, beads.radii)
+
+    def initial_state(self, beads):
+        v0 = np.zeros(beads.n)
+        v0[0] = self.velocity
+        return np.zeros(beads.n), v0
+
+    def as_dict(self):
+        return {"kind": self.kind, "velocity": self.velocity, "mass": self.mass}
+
+
+@dataclass(frozen=True)
+class VelocityKick(Excitation):
+    """The beads ``beads`` (indices) move at ``velocity`` [m/s] at t = 0; all at rest
+    otherwise, just touching."""
+
+    beads_moved: tuple[int, ...]
+    velocity: float
+    kind: ClassVar[str] = "velocity"
+
+    @property
+    def moves_first_bead(self) -> bool:
+        return 0 in self.beads_moved
+
+    def initial_state(self, beads):
+        v0 = np.zeros(beads.n)
+        v0[list(self.beads_moved)] = self.velocity
+        return np.zeros(beads.n), v0
+
+    def as_dict(self):
+        return {"kind": self.kind, "beads": list(self.beads_moved), "velocity": self.velocity}
+
+
 @dataclass(frozen=True, eq=False)
 class InitialState(Excitation):
     """A user's state at t = 0: displacements u0 [m] and velocities v0 [m/s], shape [n]."""
@@ -152,17 +212,26 @@ class InitialState(Excitation):
 
 @dataclass(frozen=True, eq=False)
 class ChainModel:
-    """A chain: beads, one contact law for all contacts, two boundaries, an excitation."""
+    """A chain: beads, one contact law for all contacts, two boundaries, an excitation
+    and an optional static precompression F0 [N] (every contact, and a wall or the load
+    at each end that is not held, carries F0 at rest; displacements u are measured from
+    that static state)."""
 
     beads: Beads
-    law: BilinearContact
+    law: ContactLaw
     left: Boundary = HELD
     right: Boundary = FREE
     excitation: Excitation = field(default_factory=lambda: WallDisplacement(0.0))
+    precompression: float = 0.0
 
     def __post_init__(self):
         if self.right.held:
-            raise ValueError("a held right end is not available (right: 'free')")
+            raise ValueError("a held right end is not available (right: 'free' or 'wall')")
+        if not (math.isfinite(self.precompression) and self.precompression >= 0.0):
+            raise ValueError("the precompression must be finite and >= 0 [N]")
+        if self.left.held and self.excitation.moves_first_bead:
+            raise ValueError(f"the {self.excitation.kind} excitation moves bead 0, which a "
+                             "held left end keeps still; use a free or wall left end")
 
     @property
     def n(self) -> int:
@@ -177,11 +246,118 @@ class ChainModel:
         """Index of the first bead that moves: 1 with a held left end, else 0."""
         return 1 if self.left.held else 0
 
+    # -- the static state
+    @functools.cached_property
+    def static_overlap(self) -> float:
+        """The overlap ds [m] of every contact at rest, F(ds) = F0 (0 without load)."""
+        return _solve_force(self.law, self.precompression)
+
+    @functools.cached_property
+    def wall_law(self) -> ContactLaw:
+        """The law of a wall contact (against the end bead's radius)."""
+        return self.law.against_wall(float(self.beads.radii[-1]))
+
     @property
+    def loaded(self) -> bool:
+        return self.precompression > 0.0
+
+    def kernel_law(self):
+        """The compiled law of the whole chain: the plain law (free or held ends, no
+        load) or the law wrapped with its static overlap and its ends
+        (:class:`granchain._kernels.laws.Contacts`)."""
+        from ._kernels import laws
+
+        plain = self.law.kernel_law()
+        if not self.loaded and self.left.kind != "wall" and self.right.kind != "wall":
+            return plain
+        static = self.static_overlap
+        load = float(laws.force_of(plain, static)) if self.loaded else 0.0
+
+        def end(boundary: Boundary, radius: float):
+            if boundary.kind == "wall":
+                wall = self.law.against_wall(radius)
+                wall_kernel = wall.kernel_law()
+                return laws.WallEnd(wall_kernel, _static_for(wall, wall_kernel, load))
+            if boundary.kind == "free" and self.loaded:
+                return laws.LoadEnd(load)
+            return laws.FreeEnd()
+
+        return laws.Contacts(plain, float(static),
+                             end(self.left, float(self.beads.radii[0])),
+                             end(self.right, float(self.beads.radii[-1])))
+
+    def stiffness_at(self, delta, rate=0.0, accel=0.0):
+        """dF/d(delta) [N/m] of the contacts at overlaps ``delta`` [m] from the static
+        state (the law's, at delta + the static overlap)."""
+        return self.law.stiffness_at(np.asarray(delta, dtype=np.float64) + self.static_overlap,
+                                     rate, accel)
+
+    def contact_forces(self, u) -> np.ndarray:
+        """Force [N] of every contact j between beads j and j+1 for displacements u [m]
+        (numpy; the static load included; the law evaluated only where delta != 0)."""
+        u = np.asarray(u, dtype=np.float64)
+        delta = u[:-1] - u[1:]
+        out = np.full(delta.size, float(self.law.force(self.static_overlap)))
+        moved = np.flatnonzero(delta)
+        out[moved] = self.law.force(delta[moved] + self.static_overlap)
+        return out
+
+    # -- the stability limit
+    def initial_energy(self) -> float:
+        """Energy [J] the excitation puts in, above the static state."""
+        u0, v0 = self.initial_state()
+        kinetic = 0.5 * float(np.sum(self.masses * v0 * v0))
+        delta = u0[:-1] - u0[1:]
+        delta = delta[np.flatnonzero(delta)]  # a contact at rest holds no excess energy
+        return kinetic + float(np.sum(self._excess(self.law, delta, self.static_overlap)))
+
+    @staticmethod
+    def _excess(law, delta, static):
+        return law.excess_energy(np.asarray(delta, dtype=np.float64), static)
+
+    def overlap_range(self) -> tuple[float, float]:
+        """(lowest, highest) overlap [m] any contact can reach: where one contact alone
+        would hold all the energy the excitation puts in (energy conservation; an
+        upper bound, as energy is shared). For the bilinear law its stiffness is one
+        number and this range does not matter."""
+        energy = self.initial_energy()
+        static = self.static_overlap
+        law = self.law
+
+        def excess(x):
+            return ChainModel._excess(law, x, static)
+
+        high = static + overlap_at_energy(excess, energy, 1.0)
+        low = static + overlap_at_energy(excess, energy, -1.0)
+        if law.pushes_only:
+            low = max(low, 0.0)
+        return low, high
+
+    @functools.cached_property
     def omega_max(self) -> float:
-        """Highest angular frequency, 2 sqrt(k_max / m_min) [rad/s] (the stability limit
-        of every integrator is a bound on omega_max dt)."""
-        return highest_frequency(self.law.max_stiffness, float(self.masses.min()))
+        """Highest angular frequency [rad/s] (the stability limit of every integrator is
+        a bound on omega_max dt): 2 sqrt(K/m_min), K the largest contact stiffness over
+        the overlaps the run can reach (Gershgorin's bound; with a wall of stiffness K_w,
+        K = max(K, (K + K_w)/2))."""
+        if math.isfinite(self.law.max_stiffness):
+            stiffness = self.law.max_stiffness
+            low = high = 0.0
+        else:
+            low, high = self.overlap_range()
+            stiffness = self.law.stiffness_bound(low, high)
+        if "wall" in (self.left.kind, self.right.kind):
+            wall = self.wall_law
+            wall_stiffness = wall.max_stiffness if math.isfinite(wall.max_stiffness) else \
+                wall.stiffness_bound(low, high)
+            stiffness = max(stiffness, 0.5 * (stiffness + wall_stiffness))
+        return highest_frequency(stiffness, float(self.masses.min()))
+
+    @property
+    def sound_speed(self) -> float:
+        """Long-wave sound speed 2R sqrt(K/m) [m/s] of the chain at rest (K = dF/d(delta)
+        at the static overlap; 0 for an unloaded power law with p > 1: no linear sound)."""
+        k = float(self.law.stiffness_at(self.static_overlap, 1.0))
+        return long_wave_speed(float(self.beads.radii[0]), k, float(self.masses[1]))
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         """(u0 [m], v0 [m/s]) at t = 0; a held left bead has v0 = 0."""
@@ -192,5 +368,48 @@ class ChainModel:
 
     def describe(self) -> dict:
         """The model as plain data (the arrays' sizes only), for results and messages."""
-        return {"n": self.n, "law": self.law.describe(), "left": self.left.kind,
-                "right": self.right.kind, "excitation": self.excitation.as_dict()}
+        out = {"n": self.n, "law": self.law.describe(), "left": self.left.kind,
+               "right": self.right.kind, "excitation": self.excitation.as_dict()}
+        if self.loaded:
+            out.update(precompression=self.precompression,
+                       static_overlap=self.static_overlap)
+        return out
+
+
+def _solve_force(law: ContactLaw, force: float) -> float:
+    """The overlap [m] at which ``law`` pushes with ``force`` [N] (bisection; F is
+    increasing in compression for every law here)."""
+    if force <= 0.0:
+        return 0.0
+    hi = 1e-12
+    while not law.force(hi) >= force:
+        hi *= 2.0
+        if not math.isfinite(hi):
+            raise ValueError(f"the law never reaches the precompression {force:g} N")
+    lo = 0.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if law.force(mid) >= force:
+            hi = mid
+        else:
+            lo = mid
+    return float(hi)
+
+
+def _static_for(wall: ContactLaw, wall_kernel, load: float) -> float:
+    """The wall's static overlap [m]: the float at which the compiled wall law gives the
+    chain's load, or the nearest to it, so that the end bead is at rest to rounding."""
+    from ._kernels.laws import force_of
+
+    if load <= 0.0:
+        return 0.0
+    x = _solve_force(wall, load)
+    best = x
+    for _ in range(64):  # a few ulps either side of the bisection's root
+        f = force_of(wall_kernel, x)
+        if abs(f - load) < abs(force_of(wall_kernel, best) - load):
+            best = x
+        if f == load:
+            return float(x)
+        x = math.nextafter(x, math.inf if f < load else -math.inf)
+    return float(best)

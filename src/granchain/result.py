@@ -26,10 +26,12 @@ ENGINE = "h5netcdf"
 
 
 def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, status,
-                  message, diagnostics, model=None, initial=None) -> xr.Dataset:
+                  message, diagnostics, model=None, initial=None, probes=None) -> xr.Dataset:
     """The dataset of a run. ``model``: the :class:`~granchain.model.ChainModel` (default:
     the chain's), whose per-bead masses and radii are stored; ``initial``: a user's
-    (u0, v0) at t = 0, stored so that the run can be rerun from its file."""
+    (u0, v0) at t = 0, stored so that the run can be rerun from its file; ``probes``:
+    (sensors, values [sample, 1 + sensor], maxima [2, bead]) of
+    :class:`granchain._kernels.observe.Probes`."""
     model = chain.model() if model is None else model
     t = samples[:, 0]
     data_vars: dict[str, Any] = {
@@ -47,6 +49,28 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
         long_name, units, dtype = SAMPLE_VARIABLES[name]
         data_vars[name] = ("t", samples[:, col].astype(dtype),
                            {"long_name": long_name, "units": units})
+    coords_extra: dict[str, Any] = {}
+    if probes is not None:
+        sensors, values, maxima = probes
+        n = model.n
+        data_vars["v_max"] = ("bead", maxima[0].copy(), {
+            "long_name": "largest velocity of the bead over the samples (and t = 0)",
+            "units": "m s-1"})
+        coords_extra["contact_id"] = ("contact_id", np.arange(n - 1), {
+            "long_name": "contact j, between beads j and j+1", "units": "1"})
+        data_vars["force_max"] = ("contact_id", maxima[1, :n - 1].copy(), {
+            "long_name": "largest force of the contact over the samples (and t = 0), "
+                         "static load included", "units": "N"})
+        if model.right.kind == "wall":
+            data_vars["wall_force"] = ("t", values[:, 0].copy(), {
+                "long_name": "force of the last bead on the right-hand wall", "units": "N"})
+        if len(sensors):
+            coords_extra["sensor"] = ("sensor", np.asarray(sensors, dtype=np.int64), {
+                "long_name": "contact j of the sensor, between beads j and j+1",
+                "units": "1"})
+            data_vars["contact_force"] = (("t", "sensor"), values[:, 1:].copy(), {
+                "long_name": "force of the sensor's contact (static load included; "
+                             "positive: compression)", "units": "N"})
     snap_t, snap_u, snap_v = snaps
     data_vars["u"] = (("t_snap", "bead"), snap_u,
                       {"long_name": "bead displacement from the touching position", "units": "m"})
@@ -56,8 +80,9 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
         "t": ("t", t, {"long_name": "time of the sample", "units": "s"}),
         "t_snap": ("t_snap", snap_t, {"long_name": "time of the snapshot", "units": "s"}),
         "bead": ("bead", np.arange(chain.n), {"long_name": "bead index i", "units": "1"}),
-        "x0": ("bead", chain.rest_positions(),
-               {"long_name": "rest position x_i0 = (2i+1)R", "units": "m"}),
+        "x0": ("bead", model.beads.rest_positions(),
+               {"long_name": "rest position x_i0 of the touching beads", "units": "m"}),
+        **coords_extra,
     }
     if contacts is not None:
         contact_t, contact_map = contacts
@@ -85,10 +110,10 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
         "config_json": config.to_json(),
         "model_json": json.dumps(model.describe()),
         "chain_mass": chain.mass,
-        "chain_sound_speed": chain.sound_speed,
+        "chain_sound_speed": model.sound_speed,
     }
     units = {"chain_mass": "kg", "chain_sound_speed": "m s-1", "run_snapshot_times": "s"}
-    for section, body in config.as_dict().items():
+    for section, body in config.sections().items():
         for key, value in body.items():
             if value is not None:
                 attrs[f"{section}_{key}"] = _attr(value)

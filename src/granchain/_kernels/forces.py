@@ -2,7 +2,7 @@
 
 from numba import njit
 
-from .laws import contact_force
+from .laws import contact_force, first_acceleration, last_acceleration
 
 
 @njit(cache=True, inline="always")
@@ -22,7 +22,7 @@ def _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, store, kick):
     # store: acc[i] = a_i; kick: v[i] += kick_dt * a_i (compile-time flags)
     n = u.size
     if lo <= 0 and n > 1:
-        a0 = -contact_force(law, u[0] - u[1]) * inv_mass[0]
+        a0 = first_acceleration(law, u[0], u[1], inv_mass[0])
         if store:
             acc[0] = a0
         if kick:
@@ -49,7 +49,7 @@ def _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, store, kick):
                     vel[j] += kick_dt * aj
                 f_left = f_right
     if hi >= n and n - 1 >= start:
-        last = contact_force(law, u[n - 2] - u[n - 1]) * inv_mass[n - 1]
+        last = last_acceleration(law, u[n - 2], u[n - 1], inv_mass[n - 1])
         if store:
             acc[n - 1] = last
         if kick:
@@ -63,7 +63,8 @@ def _assemble(law, u, inv_mass, acc, v, kick_dt, lo, hi, store, kick):
 def accelerations(law, u, inv_mass, acc, lo, hi):
     """acc[i] = (F(u[i-1]-u[i]) - F(u[i]-u[i+1])) / m_i for lo <= i < hi [m/s^2].
 
-    Bead 0 has no left neighbour and bead N-1 no right one (free end). Entries outside
+    Bead 0 has no left neighbour and bead N-1 no right one: their boundaries' forces
+    come from the law (:func:`.laws.first_acceleration`; none for a free end). Entries outside
     [lo, hi) are not touched, so a held bead (lo = 1) keeps acc = 0.
     """
     _assemble(law, u, inv_mass, acc, acc, 0.0, lo, hi, True, False)

@@ -6,12 +6,13 @@ velocity, i_max, and the contiguous run of beads around it whose velocity exceed
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from .arith import maxnum
-from .laws import contact_energy
+from .laws import contact_energy, contact_force, ends_energy, right_end_force
 
 FIELDS = ("t", "energy", "energy_error", "front_amplitude", "front_index", "front_width",
           "leading_index", "front_centroid", "front_energy")
@@ -40,6 +41,8 @@ def _energies(law, u, v_raw, v_scale, mass, hi):
     potential = 0.0
     for j in range(min(hi, n - 1)):
         potential += contact_energy(law, u[j] - u[j + 1])
+    # walls at the ends (none: 0.0, compiled away); beads >= hi are at rest, u = 0
+    potential += ends_energy(law, u[0], u[n - 1])
     return 0.5 * kinetic, potential
 
 
@@ -167,3 +170,40 @@ def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out, scratch):
     if error > params[MAX_ENERGY_ERROR]:
         return ENERGY_DRIFT
     return OK
+
+
+class Probes(NamedTuple):
+    """What is recorded besides the samples (passed to ``run_segment`` as ``probes``):
+
+    ``sensors``: contact indices whose force [N] goes to ``values[sample, 1 + k]``;
+    ``values[sample, 0]``: the force on a right-hand wall [N] (0 without one);
+    ``maxima[0, i]``: the largest velocity of bead i over the samples [m/s];
+    ``maxima[1, j]``: the largest force of contact j over the samples [N].
+    """
+
+    sensors: np.ndarray  # int64 [n_sensors]
+    values: np.ndarray  # float64 [n_samples, 1 + n_sensors]
+    maxima: np.ndarray  # float64 [2, n]
+
+
+@njit(cache=True)
+def _running_maxima(law, u, v_raw, v_scale, lo, hi, v_max, f_max):
+    # no fast-math: the forces are those of the dynamics and of the sensors, to the bit
+    for i in range(lo, hi):
+        v_max[i] = maxnum(v_max[i], v_raw[i] * v_scale)
+    for j in range(max(lo - 1, 0), min(hi, u.size - 1)):
+        f_max[j] = maxnum(f_max[j], contact_force(law, u[j] - u[j + 1]))
+
+
+@njit(cache=True)
+def record_probes(law, u, v_raw, v_scale, lo, hi, probes, sample):
+    """Fill row ``sample`` of ``probes.values`` and update ``probes.maxima`` (beads >= hi
+    are at rest: their maxima are set from the initial state)."""
+    row = probes.values[sample]
+    row[0] = -right_end_force(law, u[u.size - 1])
+    sensors = probes.sensors
+    for k in range(sensors.size):
+        j = sensors[k]
+        row[1 + k] = contact_force(law, u[j] - u[j + 1])
+    _running_maxima(law, u, v_raw, v_scale, max(lo, 0), hi, probes.maxima[0],
+                    probes.maxima[1])

@@ -21,7 +21,7 @@ from .gear5 import (  # noqa: F401  (re-exported: tests and analysis use them)
     GEAR5_R2_WEIGHTS,
     Gear5,
 )
-from .observe import N_FIELDS, observe, observe_scratch
+from .observe import N_FIELDS, Probes, observe, observe_scratch, record_probes
 from .rk4 import RK4
 from .stepping import positions, prepare, reach, step, step_parallel, velocity
 from .verlet import Verlet, verlet_velocity  # noqa: F401
@@ -103,7 +103,7 @@ class Blocks(NamedTuple):
 @njit(cache=True)
 def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, step0, n_steps,
                 stride, samples, n_samples, v_scale, obs_params, flush, blocks=None,
-                threshold=0.0):
+                threshold=0.0, probes=None):
     """Advance ``n_steps`` steps from step number ``step0``; observe every ``stride`` steps.
 
     The one loop of granchain, for every integrator and contact law (their types select
@@ -112,7 +112,9 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
     computed; ``active`` (one past the last bead whose state is nonzero, or whose
     displacement exceeds ``threshold`` [m] if that is > 0: :func:`extend_active`) is
     updated after each step. ``blocks`` (a :class:`Blocks`, or None: serial) runs large
-    steps on several threads (the same result to the bit).
+    steps on several threads (the same result to the bit). ``probes`` (a
+    :class:`~.observe.Probes`, or None) records sensors, the wall force and maxima
+    with every sample.
 
     Returns (step, active, n_samples, status): status 0 ok, else the fault code of
     :func:`observe`, in which case the loop stopped at that sample.
@@ -141,7 +143,7 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
             row = samples[n_samples]
             row[0] = step_no * dt
             status = _observe_state(integrator, law, y, work, inv_mass, mass, lo, active,
-                                    v_scale, obs_params, row, scratch)
+                                    v_scale, obs_params, row, scratch, probes, n_samples)
             n_samples += 1
             if status != 0:
                 break
@@ -151,22 +153,25 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
 
 @njit(cache=True, inline="always")
 def _observe_state(integrator, law, y, work, inv_mass, mass, lo, active, v_scale, obs_params,
-                   row, scratch):
+                   row, scratch, probes, sample):
     # One bead beyond the last nonzero one: Verlet's velocity there is dt/2 a, nonzero as
     # soon as its left contact closes (zeros change no other observation).
     hi = min(y.shape[1], active + 1)
     vel, scale = velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale)
-    return observe(law, positions(integrator, y, work), vel, scale, mass, lo, hi, obs_params,
-                   row, scratch)
+    u = positions(integrator, y, work)
+    status = observe(law, u, vel, scale, mass, lo, hi, obs_params, row, scratch)
+    if probes is not None:
+        record_probes(law, u, vel, scale, lo, hi, probes, sample)
+    return status
 
 
 @njit(cache=True)
 def observe_now(integrator, law, y, work, inv_mass, mass, lo, active, v_scale, obs_params,
-                row, flush):
+                row, flush, probes=None, sample=0):
     """One observation outside the loop (e.g. at t = 0), under the same FP environment."""
     old = enter_flush_to_zero(flush)
     status = _observe_state(integrator, law, y, work, inv_mass, mass, lo, active, v_scale,
-                            obs_params, row, observe_scratch(y.shape[1]))
+                            obs_params, row, observe_scratch(y.shape[1]), probes, sample)
     leave_flush_to_zero(old)
     return status
 
@@ -195,6 +200,6 @@ def step_parallel_now(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush
     step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep)
 
 
-__all__ = ["Verlet", "RK4", "Gear5", "KERNELS", "Blocks", "run_segment", "observe_now",
+__all__ = ["Verlet", "RK4", "Gear5", "KERNELS", "Blocks", "Probes", "run_segment", "observe_now",
            "extend_active", "last_nonzero", "velocities_now", "positions_now", "prepare_now",
            "step_now", "step_parallel_now", "STATE_ROWS", "WORK_ROWS", "N_FIELDS"]
