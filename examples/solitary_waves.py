@@ -23,7 +23,7 @@ for ratio in (1.0, 10.0):
     dt = tau / 100
     t_end = round(0.5 * N * a / 700 / dt / 50) * 50 * dt  # the leading wave at ~N/2
     res = gc.simulate(chain, t_end=t_end, dt=dt, integrator="verlet", sample_every=50 * dt,
-                      snapshots=[t_end])
+                      snapshots=[t_end], record_maxima=True)
     d = res.data
     t = d.t.values
     late = t > 0.5 * t_end

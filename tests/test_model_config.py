@@ -37,6 +37,7 @@ t_end = 4e-4
 dt = 5e-8
 integrator = "verlet"
 sensors = [10, 50, 100]
+record_maxima = true
 sample_every = 1e-6
 snapshots = [4e-4]
 """
@@ -88,6 +89,7 @@ def test_a_loaded_hertz_run_resumes_to_the_bit(tmp_path):
                      excitation={"kind": "velocity", "beads": [3], "velocity": 0.1},
                      boundary={"left": "wall", "right": "wall", "precompression": 5.0})
     run = gc.Run(t_end=4e-4, dt=2e-8, integrator="gear5", sensors=[5, 150],
+                 record_maxima=True,
                  sample_every=1e-6, snapshots=[2e-4, 4e-4])
     reference = Simulation(chain, run)
     reference.advance()

@@ -140,7 +140,8 @@ def test_hertz_solitary_wave_matches_nesterenkos_long_wave_solution():
     # V^2 = (4/5) c^2 xi_m^(1/2), c^2 = A a^(5/2) / m. The long-wave approximation is
     # good to a few percent for the discrete chain.
     a = 2 * STEEL["radius"]
-    chain, tau, res = _striker_run(1.0, snapshot_fractions=np.linspace(0.6, 1.0, 9))
+    chain, tau, res = _striker_run(1.0, snapshot_fractions=np.linspace(0.6, 1.0, 9),
+                                   record_maxima=True)
     d = res.data
     t = d.t.values
     late = t > 0.5 * t[-1]

@@ -462,6 +462,9 @@ class Run(_Section):
                       "integer >= 1", ge=1)
     parallel_min_beads: int = _f(50_000, "use the threads once this many beads are computed",
                                  "integer >= 2", ge=2)
+    record_maxima: bool = _f(False, "record each bead's largest velocity and each contact's "
+                             "largest force over the samples (variables v_max, force_max)",
+                             "true or false")
     sensors: list[int] = _f([], "contacts whose force is sampled every sample_every "
                             "(variable contact_force(t, sensor))",
                             "contact indices in [0, chain.n - 2]")
@@ -559,7 +562,8 @@ UNITS: dict[str, dict[str, str]] = {
             "record_contacts": "", "contacts_every": "s", "contacts_first": "1",
             "front_threshold": "1", "leading_threshold": "1", "window": "",
             "window_tolerance": "1", "flush_subnormals": "", "max_energy_error": "1",
-            "threads": "1", "parallel_min_beads": "1", "sensors": "1"},
+            "threads": "1", "parallel_min_beads": "1", "record_maxima": "",
+            "sensors": "1"},
 }
 
 

@@ -178,9 +178,10 @@ class Simulation:
         self.active = moving
         # maxima over the samples start from the state at t = 0 (beads the run never
         # reaches keep it)
-        maxima = np.zeros((2, n))
-        maxima[0] = v0
-        maxima[1, :-1] = self.model.contact_forces(u0)
+        maxima = np.zeros((2, n if run.record_maxima else 0))
+        if run.record_maxima:
+            maxima[0] = v0
+            maxima[1, :-1] = self.model.contact_forces(u0)
         self.probes = steppers.Probes(self.sensors, np.zeros((self.samples.shape[0],
                                                               1 + self.sensors.size)), maxima)
         self.step_no, self.n_samples, self.bead_steps = 0, 1, 0
@@ -197,7 +198,7 @@ class Simulation:
         for _ in range(2):  # the second time with E(0) known
             steppers.observe_now(self.integ, law, self.y, self.work, self.inv_mass, self.mass,
                                  self.lo, self.active, self.v_scale, self.obs,
-                                 self.samples[0], run.flush_subnormals, self.probes, 0)
+                                 self.samples[0], run.flush_subnormals, self._probes(), 0)
             self.obs[0] = self.samples[0, 1]  # E(0)
         self._record(0)
 
@@ -236,14 +237,23 @@ class Simulation:
             if count > 1:
                 self.blocks = steppers.Blocks(count, self.run.parallel_min_beads)
         scratch = self.samples[:1].copy()
-        probes = steppers.Probes(self.sensors, self.probes.values[:1].copy(),
-                                 self.probes.maxima[:, :0].copy())
+        probes = None
+        if self._probes() is not None:
+            probes = steppers.Probes(self.sensors, self.probes.values[:1].copy(),
+                                     self.probes.maxima[:, :0].copy())
         steppers.run_segment(self.integ, self.law, self.y, self.work, self.inv_mass,
                              self.mass, self.lo, self.run.window, self.active, self.step_no,
                              0, self.stride, scratch, 0, self.v_scale, self.obs,
                              self.run.flush_subnormals, self.blocks, self.window_threshold,
                              probes)
         self.compile_s += time.perf_counter() - t0
+
+    def _probes(self):
+        """The probes the kernels fill, or None when there is nothing to record (no
+        sensors, no wall, no maxima): the loop then compiles without them."""
+        if self.sensors.size or self.model.right.kind == "wall" or self.run.record_maxima:
+            return self.probes
+        return None
 
     def _record(self, step_no):
         y, dt, nc = self.y, self.run.dt, self.n_contacts
@@ -312,7 +322,7 @@ class Simulation:
                     self.integ, self.law, self.y, self.work, self.inv_mass, self.mass,
                     self.lo, run.window, self.active, start, target - start,
                     self.stride, self.samples, self.n_samples, self.v_scale, self.obs,
-                    run.flush_subnormals, self.blocks, self.window_threshold, self.probes)
+                    run.flush_subnormals, self.blocks, self.window_threshold, self._probes())
                 elapsed = time.perf_counter() - t0
                 self.run_s += elapsed
                 step_no = self.step_no
@@ -634,7 +644,8 @@ def _check_checkpoint_state(path, meta, arrays, sim: Simulation) -> None:
     shapes.update(contact_t=(n_maps,), contacts=(n_maps, sim.n_contacts))
     initial = (n,) if arrays["u_initial"].size else (0,)
     shapes.update(u_initial=initial, v_initial=initial,
-                  probe_values=(n_samples, 1 + len(run.sensors)), maxima=(2, n))
+                  probe_values=(n_samples, 1 + len(run.sensors)),
+                  maxima=(2, n if run.record_maxima else 0))
     for name, shape in shapes.items():
         need(arrays[name].shape == shape,
              f"{name} has shape {arrays[name].shape}, expected {shape}")

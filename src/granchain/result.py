@@ -53,14 +53,15 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
     if probes is not None:
         sensors, values, maxima = probes
         n = model.n
-        data_vars["v_max"] = ("bead", maxima[0].copy(), {
-            "long_name": "largest velocity of the bead over the samples (and t = 0)",
-            "units": "m s-1"})
-        coords_extra["contact_id"] = ("contact_id", np.arange(n - 1), {
-            "long_name": "contact j, between beads j and j+1", "units": "1"})
-        data_vars["force_max"] = ("contact_id", maxima[1, :n - 1].copy(), {
-            "long_name": "largest force of the contact over the samples (and t = 0), "
-                         "static load included", "units": "N"})
+        if maxima.shape[1]:
+            data_vars["v_max"] = ("bead", maxima[0].copy(), {
+                "long_name": "largest velocity of the bead over the samples (and t = 0)",
+                "units": "m s-1"})
+            coords_extra["contact_id"] = ("contact_id", np.arange(n - 1), {
+                "long_name": "contact j, between beads j and j+1", "units": "1"})
+            data_vars["force_max"] = ("contact_id", maxima[1, :n - 1].copy(), {
+                "long_name": "largest force of the contact over the samples (and t = 0), "
+                             "static load included", "units": "N"})
         if model.right.kind == "wall":
             data_vars["wall_force"] = ("t", values[:, 0].copy(), {
                 "long_name": "force of the last bead on the right-hand wall", "units": "N"})

@@ -178,7 +178,8 @@ class Probes(NamedTuple):
     ``sensors``: contact indices whose force [N] goes to ``values[sample, 1 + k]``;
     ``values[sample, 0]``: the force on a right-hand wall [N] (0 without one);
     ``maxima[0, i]``: the largest velocity of bead i over the samples [m/s];
-    ``maxima[1, j]``: the largest force of contact j over the samples [N].
+    ``maxima[1, j]``: the largest force of contact j over the samples [N] (shape [2, 0]:
+    maxima not recorded).
     """
 
     sensors: np.ndarray  # int64 [n_sensors]
@@ -205,5 +206,6 @@ def record_probes(law, u, v_raw, v_scale, lo, hi, probes, sample):
     for k in range(sensors.size):
         j = sensors[k]
         row[1 + k] = contact_force(law, u[j] - u[j + 1])
-    _running_maxima(law, u, v_raw, v_scale, max(lo, 0), hi, probes.maxima[0],
-                    probes.maxima[1])
+    if probes.maxima.shape[1] > 0:  # maxima recorded
+        _running_maxima(law, u, v_raw, v_scale, max(lo, 0), hi, probes.maxima[0],
+                        probes.maxima[1])

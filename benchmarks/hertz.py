@@ -1,0 +1,162 @@
+"""Hertz chains: the Hertz kernel against the bilinear one, against LAMMPS, and the window.
+
+Run: python benchmarks/hertz.py [--steps 20000] [--repeat 3] [--skip-lammps]
+
+1. Kernel: velocity Verlet per bead-step, Hertz (F = A delta^(3/2)) against the paper's
+   bilinear law on the same 1500-bead chain, every bead computed (window off), runs
+   alternating (A B A B ...): medians and their ratio.
+2. LAMMPS (`pair_style gran/hertz/history` with no damping and no friction, Kn = A /
+   sqrt(R_eff) so that its force Kn sqrt(R_eff) delta^(3/2) is ours): physics check (the
+   fastest bead and its velocity after the same Verlet steps agree to 1e-8 relative), then
+   LAMMPS's loop time against granchain's kernel time per bead-step, alternating.
+3. Window: a striker launches a solitary wave on 1e4 and on 1e6 beads; the same
+   simulated time, with and without default snapshots; the wall-time ratio.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import statistics
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import granchain as gc
+
+N, R, RHO, DELTA0 = 1500, 5e-3, 7850.0, 1e-5
+HERTZ = {"law": "hertz", "young": 2e11, "poisson": 0.3}
+DT = 2e-8
+
+
+def chain(law: str, n: int = N, **kw) -> gc.Chain:
+    contact = HERTZ if law == "hertz" else {"law": "bilinear"}
+    return gc.Chain(n=n, radius=R, density=RHO, stiffness=1e7, delta0=DELTA0,
+                    contact=contact, **kw)
+
+
+def kernel_ns(law: str, steps: int) -> float:
+    res = gc.simulate(chain(law), t_end=steps * DT, dt=DT, integrator="verlet",
+                      snapshots=[steps * DT], window=False, sample_every=steps * DT)
+    return res.diagnostics["run_s"] / (steps * N) * 1e9
+
+
+def lammps_run(lmp: str, steps: int) -> dict:
+    a = chain("hertz").law.prefactor
+    kn = float(a / np.sqrt(R / 2))
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        lines = ["granchain hertz chain", "", f"{N} atoms", "1 atom types", "",
+                 f"-0.01 {2 * R * N + 0.1} xlo xhi", "-0.01 0.01 ylo yhi",
+                 "-0.01 0.01 zlo zhi", "", "Atoms # sphere", ""]
+        for i in range(N):
+            x = (2 * i + 1) * R + (DELTA0 if i == 0 else 0.0)
+            lines.append(f"{i + 1} 1 {2 * R!r} {RHO!r} {x!r} 0 0")
+        (work / "chain.data").write_text("\n".join(lines) + "\n")
+        (work / "in.chain").write_text(f"""units si
+atom_style sphere
+dimension 3
+boundary f f f
+atom_modify map array
+read_data chain.data
+pair_style gran/hertz/history {kn!r} 0.0 0.0 0.0 0.0 0
+pair_coeff * *
+comm_modify vel yes
+neighbor {0.2 * R!r} bin
+neigh_modify delay 0 every 1 check yes
+group held id 1
+group mobile subtract all held
+fix move mobile nve
+timestep {DT!r}
+thermo {steps}
+run {steps}
+write_dump all custom final.dump id x vx modify sort id format float %.17g
+""")
+        t0 = time.perf_counter()
+        p = subprocess.run([lmp, "-in", "in.chain", "-log", "log.lammps"], cwd=work,
+                           capture_output=True, text=True)
+        wall = time.perf_counter() - t0
+        if p.returncode != 0:
+            raise RuntimeError(p.stdout[-2000:] + p.stderr[-2000:])
+        loop = float(re.search(r"Loop time of ([0-9.eE+-]+)", p.stdout).group(1))
+        rows = [line.split() for line in (work / "final.dump").read_text().splitlines()[9:]]
+        data = np.array(rows, dtype=float)
+    return {"loop_s": loop, "wall_s": wall, "v": data[:, 2]}
+
+
+def window_run(n: int, snapshots: bool) -> dict:
+    c = gc.Chain(n=n, radius=R, density=RHO, contact=HERTZ,
+                 excitation={"kind": "striker", "velocity": 1.0})
+    t_end = 1e-2  # the wave at bead ~670
+    t0 = time.perf_counter()
+    res = gc.simulate(c, t_end=t_end, dt=2e-8, integrator="verlet", sample_every=1e-6,
+                      **({} if snapshots else {"snapshots": []}))
+    return {"wall_s": time.perf_counter() - t0, "run_s": res.diagnostics["run_s"],
+            "front": int(res.data.front_index[-1])}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--steps", type=int, default=20000)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--skip-lammps", action="store_true")
+    args = ap.parse_args()
+    cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo")
+                if ln.startswith("model name")), "unknown")
+    print(f"CPU: {cpu}; granchain {gc.__version__}")
+
+    kernel_ns("hertz", 100), kernel_ns("bilinear", 100)  # compile
+    hertz, linear = [], []
+    for _ in range(args.repeat):
+        hertz.append(kernel_ns("hertz", args.steps))
+        linear.append(kernel_ns("bilinear", args.steps))
+    h, b = statistics.median(hertz), statistics.median(linear)
+    print(f"1. Verlet, {N} beads, {args.steps} steps: hertz {h:.3f} ns/bead-step, bilinear "
+          f"{b:.3f}; hertz / bilinear = {h / b:.2f} (target <= 1.5)")
+
+    lmp = shutil.which("lmp") or shutil.which("lmp_serial")
+    if args.skip_lammps or lmp is None:
+        print("2. LAMMPS skipped" + ("" if args.skip_lammps else
+              ": install it with `apt-get install lammps` (binary `lmp`)"))
+    else:
+        steps = args.steps
+        ours = gc.simulate(chain("hertz"), t_end=steps * DT, dt=DT, integrator="verlet",
+                           snapshots=[steps * DT], window=False, sample_every=steps * DT)
+        theirs = lammps_run(lmp, steps)
+        v_ours, v_theirs = ours.data.v.values[-1], theirs["v"]
+        i, j = int(np.argmax(v_ours)), int(np.argmax(v_theirs))
+        rel = abs(v_ours[i] - v_theirs[j]) / abs(v_ours[i])
+        print(f"2. physics: fastest bead {i} (LAMMPS {j}), velocity {v_ours[i]:.10g} m/s "
+              f"(LAMMPS {v_theirs[j]:.10g}), relative difference {rel:.1e} "
+              f"({'agree' if i == j and rel < 1e-8 else 'DISAGREE'} to 1e-8)")
+        ratios = []
+        for _ in range(args.repeat):
+            ours_ns = kernel_ns("hertz", steps)
+            theirs_ns = lammps_run(lmp, steps)["loop_s"] / (steps * N) * 1e9
+            ratios.append(theirs_ns / ours_ns)
+            print(f"   granchain {ours_ns:.3f} ns/bead-step, LAMMPS {theirs_ns:.2f}: "
+                  f"ratio {theirs_ns / ours_ns:.1f}")
+        print(f"   LAMMPS / granchain median {statistics.median(ratios):.1f} (target >= 30)")
+
+    for snaps in (False, True):
+        window_run(10_000, snaps)  # compile, allocate once
+        small, large = [], []
+        for _ in range(args.repeat):
+            small.append(window_run(10_000, snaps))
+            large.append(window_run(1_000_000, snaps))
+        ws = statistics.median(r["wall_s"] for r in small)
+        wl = statistics.median(r["wall_s"] for r in large)
+        ks = statistics.median(r["run_s"] for r in small)
+        kl = statistics.median(r["run_s"] for r in large)
+        print(f"3. striker, {'default snapshots' if snaps else 'no snapshots'}: 1e4 beads "
+              f"{ws:.3f} s wall ({ks:.3f} s kernel), 1e6 beads {wl:.3f} s ({kl:.3f} s); "
+              f"ratio {wl / ws:.2f} wall, {kl / ks:.2f} kernel (target <= 1.1); front at "
+              f"bead {small[0]['front']} and {large[0]['front']}")
+
+
+if __name__ == "__main__":
+    main()
