@@ -25,6 +25,7 @@ from granchain.contact import (
 CASES = {
     "bilinear": (BilinearContact(1e7, 0.3), 1e-3),
     "no-tension": (BilinearContact(1e7, 0.0), 1e-3),
+    "power p=1": (PowerContact(1e7, 1.0), 1e-3),
     "power p=1.2": (PowerContact(3e8, 1.2), 1e-4),
     "power p=2.5": (PowerContact(1e13, 2.5), 1e-4),
     "hertz": (HertzContact.from_materials(2e11, 0.3, 5e-3), 1e-4),

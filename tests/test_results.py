@@ -59,11 +59,13 @@ def test_every_parameter_and_variable_carries_cf_units(tmp_path):
     data = gc.load(tmp_path / "r.nc").data
     assert data.attrs["Conventions"] == "CF-1.8"  # scripts/check_cf.py: 0 errors
     units = json.loads(data.attrs["parameter_units"])
-    parameters = [k for k in data.attrs if k.startswith(("chain_", "run_", "diag_"))]
+    parameters = [k for k in data.attrs if k.startswith(("chain_", "contact_", "excitation_",
+                                                         "boundary_", "run_", "diag_"))]
     assert parameters and set(parameters) <= set(units)
     numeric = [k for k in parameters if not isinstance(data.attrs[k], str)]
-    assert all(units[k] for k in numeric if k not in ("run_window", "run_record_contacts",
-                                                      "run_flush_subnormals")), units
+    switches = ("run_window", "run_record_contacts", "run_flush_subnormals",
+                "run_record_maxima")
+    assert all(units[k] for k in numeric if k not in switches), units
     assert units["chain_stiffness"] == "N m-1" and units["chain_density"] == "kg m-3"
     for name in list(data.data_vars) + list(data.coords):
         assert "units" in data[name].attrs, name

@@ -215,8 +215,12 @@ class PowerContact(ContactLaw):
         return float(self.stiffness_at(max(highest, 0.0), 1.0))
 
     def kernel_law(self):
+        """p = 3/2 and p = 1 get laws of their own (a square root, a product: the same
+        numbers as the power, several times faster than a pow call per contact)."""
         if self.exponent == 1.5:
             return HertzLaw(float(self.prefactor))
+        if self.exponent == 1.0:
+            return NoTensionLaw(float(self.prefactor))
         return PowerLaw(float(self.prefactor), float(self.exponent))
 
     def describe(self) -> dict:

@@ -292,6 +292,24 @@ class ChainModel:
         return self.law.stiffness_at(np.asarray(delta, dtype=np.float64) + self.static_overlap,
                                      rate, accel)
 
+    def end_stiffnesses(self, u) -> tuple[float, float]:
+        """dF/d(overlap) [N/m] of the left and right wall contacts at displacements u
+        [m] (0 for an end without a wall): the wall's law at its static overlap, less
+        u_0 on the left, plus u_{N-1} on the right."""
+        if "wall" not in (self.left.kind, self.right.kind):
+            return 0.0, 0.0
+        from ._kernels.laws import WallEnd
+
+        contacts = self.kernel_law()
+        out = []
+        for end, overlap in ((contacts.left, -float(u[0])), (contacts.right, float(u[-1]))):
+            if isinstance(end, WallEnd):
+                out.append(float(self.wall_law.stiffness_at(end.static_overlap + overlap,
+                                                            1.0)))
+            else:
+                out.append(0.0)
+        return out[0], out[1]
+
     def contact_forces(self, u) -> np.ndarray:
         """Force [N] of every contact j between beads j and j+1 for displacements u [m]
         (numpy; the static load included; the law evaluated only where delta != 0)."""

@@ -42,12 +42,16 @@ class Gear5(Integrator):
         # piecewise-linear force: u''' = J v, u'''' = J u'', u''''' = J u'''.
         delta = u0[:-1] - u0[1:]
         k = law.stiffness_at(delta, v0[:-1] - v0[1:], a0[:-1] - a0[1:])
+        # walls at the ends (a ChainModel knows them; a bare law has none)
+        k_left, k_right = getattr(law, "end_stiffnesses", lambda u: (0.0, 0.0))(u0)
 
         def jmul(x):
             x = x.copy()
             x[:lo] = 0.0
             f = k * (x[:-1] - x[1:])
             out = (np.concatenate(([0.0], f)) - np.concatenate((f, [0.0]))) * inv_mass
+            out[0] -= k_left * x[0] * inv_mass[0]
+            out[-1] -= k_right * x[-1] * inv_mass[-1]
             out[:lo] = 0.0
             return out
 
