@@ -16,19 +16,16 @@ Run: python benchmarks/hertz.py [--steps 20000] [--repeat 3] [--skip-lammps]
 from __future__ import annotations
 
 import argparse
-import re
 import shutil
 import statistics
-import subprocess
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
+from vs_lammps import R, run_lammps  # the same chain geometry and LAMMPS driver
 
 import granchain as gc
 
-N, R, RHO, DELTA0 = 1500, 5e-3, 7850.0, 1e-5
+N, RHO, DELTA0 = 1500, 7850.0, 1e-5
 HERTZ = {"law": "hertz", "young": 2e11, "poisson": 0.3}
 DT = 2e-8
 
@@ -46,46 +43,10 @@ def kernel_ns(law: str, steps: int) -> float:
 
 
 def lammps_run(lmp: str, steps: int) -> dict:
-    a = chain("hertz").law.prefactor
-    kn = float(a / np.sqrt(R / 2))
-    with tempfile.TemporaryDirectory() as tmp:
-        work = Path(tmp)
-        lines = ["granchain hertz chain", "", f"{N} atoms", "1 atom types", "",
-                 f"-0.01 {2 * R * N + 0.1} xlo xhi", "-0.01 0.01 ylo yhi",
-                 "-0.01 0.01 zlo zhi", "", "Atoms # sphere", ""]
-        for i in range(N):
-            x = (2 * i + 1) * R + (DELTA0 if i == 0 else 0.0)
-            lines.append(f"{i + 1} 1 {2 * R!r} {RHO!r} {x!r} 0 0")
-        (work / "chain.data").write_text("\n".join(lines) + "\n")
-        (work / "in.chain").write_text(f"""units si
-atom_style sphere
-dimension 3
-boundary f f f
-atom_modify map array
-read_data chain.data
-pair_style gran/hertz/history {kn!r} 0.0 0.0 0.0 0.0 0
-pair_coeff * *
-comm_modify vel yes
-neighbor {0.2 * R!r} bin
-neigh_modify delay 0 every 1 check yes
-group held id 1
-group mobile subtract all held
-fix move mobile nve
-timestep {DT!r}
-thermo {steps}
-run {steps}
-write_dump all custom final.dump id x vx modify sort id format float %.17g
-""")
-        t0 = time.perf_counter()
-        p = subprocess.run([lmp, "-in", "in.chain", "-log", "log.lammps"], cwd=work,
-                           capture_output=True, text=True)
-        wall = time.perf_counter() - t0
-        if p.returncode != 0:
-            raise RuntimeError(p.stdout[-2000:] + p.stderr[-2000:])
-        loop = float(re.search(r"Loop time of ([0-9.eE+-]+)", p.stdout).group(1))
-        rows = [line.split() for line in (work / "final.dump").read_text().splitlines()[9:]]
-        data = np.array(rows, dtype=float)
-    return {"loop_s": loop, "wall_s": wall, "v": data[:, 2]}
+    """LAMMPS on the same chain: gran/hertz/history, no damping, no friction."""
+    kn = float(chain("hertz").law.prefactor / np.sqrt(R / 2))
+    return run_lammps(lmp, steps, N, pair_style=f"gran/hertz/history {kn!r} 0.0 0.0 0.0 0.0 0",
+                      rho=RHO, delta0=DELTA0, dt=DT)
 
 
 def window_run(n: int, snapshots: bool) -> dict:

@@ -44,14 +44,17 @@ def cpu_model() -> str:
     return "unknown"
 
 
-def lammps_input(work: Path, steps: int, n: int = N) -> Path:
-    """A data file with beads at x_i = (2i+1)R (bead 0 pushed in by delta0) and an input."""
+def lammps_input(work: Path, steps: int, n: int = N,
+                 pair_style: str = f"gran/hooke {K!r} 0.0 0.0 0.0 0.0 0", rho: float = RHO,
+                 delta0: float = DELTA0, dt: float = DT) -> Path:
+    """A data file with beads at x_i = (2i+1)R (bead 0 pushed in by delta0) and an input
+    (bead 0 held, the others integrated by velocity Verlet, ``pair_style`` between them)."""
     lines = ["granchain benchmark chain", "", f"{n} atoms", "1 atom types", "",
              f"-0.01 {2 * R * n + 0.1} xlo xhi", "-0.01 0.01 ylo yhi", "-0.01 0.01 zlo zhi",
              "", "Atoms # sphere", ""]
     for i in range(n):
-        x = (2 * i + 1) * R + (DELTA0 if i == 0 else 0.0)
-        lines.append(f"{i + 1} 1 {2 * R!r} {RHO!r} {x!r} 0 0")
+        x = (2 * i + 1) * R + (delta0 if i == 0 else 0.0)
+        lines.append(f"{i + 1} 1 {2 * R!r} {rho!r} {x!r} 0 0")
     (work / "chain.data").write_text("\n".join(lines) + "\n")
     script = f"""units si
 atom_style sphere
@@ -59,7 +62,7 @@ dimension 3
 boundary f f f
 atom_modify map array
 read_data chain.data
-pair_style gran/hooke {K!r} 0.0 0.0 0.0 0.0 0
+pair_style {pair_style}
 pair_coeff * *
 comm_modify vel yes
 neighbor {0.2 * R!r} bin
@@ -67,7 +70,7 @@ neigh_modify delay 0 every 1 check yes
 group held id 1
 group mobile subtract all held
 fix move mobile nve
-timestep {DT!r}
+timestep {dt!r}
 thermo {steps}
 run {steps}
 write_dump all custom final.dump id x vx modify sort id format float %.17g
@@ -77,10 +80,12 @@ write_dump all custom final.dump id x vx modify sort id format float %.17g
     return path
 
 
-def run_lammps(lmp: str, steps: int, n: int = N):
+def run_lammps(lmp: str, steps: int, n: int = N, **physics):
+    """LAMMPS's loop time, wall time and final state (u, v; energy error for the linear
+    law). ``physics``: the pair style, density, delta0 and dt of :func:`lammps_input`."""
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        script = lammps_input(work, steps, n)
+        script = lammps_input(work, steps, n, **physics)
         t0 = time.perf_counter()
         p = subprocess.run([lmp, "-in", script.name, "-log", "log.lammps"], cwd=work,
                            capture_output=True, text=True)
@@ -92,12 +97,14 @@ def run_lammps(lmp: str, steps: int, n: int = N):
         data = np.array(rows, dtype=float)
         x, v = data[:, 1], data[:, 2]
     u = x - (2 * np.arange(n) + 1) * R
-    # LAMMPS's granular pair styles tally no potential energy: compute E from the state
-    mass = RHO * 4 / 3 * np.pi * R**3
-    delta = np.maximum(u[:-1] - u[1:], 0.0)
-    energy = 0.5 * mass * np.sum(v**2) + 0.5 * K * np.sum(delta**2)
-    e0 = 0.5 * K * DELTA0**2
-    return {"loop_s": loop, "wall_s": wall, "u": u, "v": v, "energy_error": abs(energy - e0) / e0}
+    out = {"loop_s": loop, "wall_s": wall, "u": u, "v": v}
+    if not physics:  # the linear law: E from the state (LAMMPS tallies none for it)
+        mass = RHO * 4 / 3 * np.pi * R**3
+        delta = np.maximum(u[:-1] - u[1:], 0.0)
+        energy = 0.5 * mass * np.sum(v**2) + 0.5 * K * np.sum(delta**2)
+        e0 = 0.5 * K * DELTA0**2
+        out["energy_error"] = abs(energy - e0) / e0
+    return out
 
 
 def run_granchain(integrator: str, steps: int, window: bool = False, sampled: bool = False):

@@ -273,7 +273,7 @@ class Simulation:
         or the end of a segment)."""
         return steppers.velocities_now(self.integ, self.law, self.y, self.work,
                                        self.inv_mass, self.lo, self.v_scale,
-                                       self.run.flush_subnormals)
+                                       self.run.flush_subnormals, self.active)
 
     @property
     def finished(self) -> bool:

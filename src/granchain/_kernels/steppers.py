@@ -8,6 +8,7 @@ Python side in :mod:`granchain.integrators`).
 
 from typing import NamedTuple
 
+import numpy as np
 from numba import njit
 
 from .fpenv import enter_flush_to_zero, leave_flush_to_zero
@@ -177,11 +178,18 @@ def observe_now(integrator, law, y, work, inv_mass, mass, lo, active, v_scale, o
 
 
 @njit(cache=True)
-def velocities_now(integrator, law, y, work, inv_mass, lo, v_scale, flush):
-    """A copy of the velocities of every bead [m/s] (for snapshots)."""
+def velocities_now(integrator, law, y, work, inv_mass, lo, v_scale, flush, active=-1):
+    """A copy of the velocities of every bead [m/s] (for snapshots). With ``active`` >= 0
+    (one past the last bead that moved) only beads up to two reaches beyond it are
+    computed: the steps never touched those further on, which are at rest (v = 0
+    exactly), and a long chain's snapshot then costs what its disturbance does."""
     old = enter_flush_to_zero(flush)
-    vel, scale = velocity(integrator, law, y, work, inv_mass, lo, y.shape[1], v_scale)
-    out = vel * scale
+    n = y.shape[1]
+    hi = n if active < 0 else min(n, active + 2 * reach(integrator) + 2)
+    vel, scale = velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale)
+    out = np.zeros(n)
+    for i in range(hi):
+        out[i] = vel[i] * scale
     leave_flush_to_zero(old)
     return out
 
