@@ -171,7 +171,7 @@ def test_observation_matches_numpy_twin(rng, lo):
     v[:25] = -0.1
     mass = np.full(N, MASS)
     e0 = 3.0
-    params = np.array([e0, 1e-2, 1e-6, 1e9])
+    params = np.array([e0, 1e-2, 1e-6, 1e9, e0])  # E(0), thresholds, limit, scale
     row = np.zeros(N_FIELDS)
     steppers.observe_now(steppers.RK4(DT), law.kernel_law(), np.array([u, v]),
                          np.zeros((5, N)), 1.0 / mass, mass, lo, N, 1.0, params, row, True)
@@ -199,7 +199,7 @@ def test_observation_matches_numpy_twin_across_blocks(n, hi_fraction, lo, ties, 
     u = np.cumsum(rng.normal(scale=1e-6, size=n))
     u[hi:], v[hi:] = 0.0, 0.0  # the kernel is told that beads >= hi are at rest
     mass = np.full(n, MASS)
-    params = np.array([3.0, 1e-2, 1e-6, 1e9])
+    params = np.array([3.0, 1e-2, 1e-6, 1e9, 3.0])
     row = np.zeros(N_FIELDS)
     steppers.observe_now(steppers.RK4(DT), law.kernel_law(), np.array([u, v]),
                          np.zeros((5, n)), 1.0 / mass, mass, lo, hi - 1, 1.0, params, row, True)
@@ -336,7 +336,7 @@ def test_no_tension_law_is_bilinear_law_at_r0_to_the_bit(rng, name):
     for law in (NoTensionLaw(1e7), BilinearLaw(1e7, 0.0)):
         row = np.zeros(N_FIELDS)
         steppers.observe_now(kernel(DT), law, y, work, inv_mass, MASS * np.ones(N), 1, N - 1,
-                             1.0 / DT, np.array([3.0, 1e-2, 1e-6, 1e9]), row, True)
+                             1.0 / DT, np.array([3.0, 1e-2, 1e-6, 1e9, 3.0]), row, True)
         rows.append(row)
     np.testing.assert_array_equal(rows[0], rows[1])
 

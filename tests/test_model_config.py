@@ -111,6 +111,32 @@ def test_a_loaded_hertz_run_resumes_to_the_bit(tmp_path):
     assert float(b.energy_error.max()) < 1e-6
 
 
+def test_a_force_pulse_run_resumes_to_the_bit(tmp_path):
+    chain = gc.Chain(n=150, radius=5e-3, density=7850.0,
+                     contact={"law": "hertz", "young": 2e11, "poisson": 0.3},
+                     excitation={"kind": "force", "peak": 50.0, "duration": 3e-5})
+    run = gc.Run(t_end=3e-4, dt=5e-9, integrator="gear5", sample_every=1e-6,
+                 snapshots=[3e-4])
+    reference = Simulation(chain, run)
+    reference.advance()
+    sim = Simulation(chain, run)
+    original = sim._record
+
+    def record_then_interrupt(step):
+        original(step)
+        if step > 0.05 * run.n_steps:  # inside the pulse
+            raise KeyboardInterrupt
+
+    sim._record = record_then_interrupt
+    assert sim.advance(checkpoint=tmp_path / "c.ckpt") == "interrupted"
+    resumed = Simulation.from_checkpoint(tmp_path / "c.ckpt")
+    resumed.advance()
+    a, b = resumed.result().data, reference.result().data
+    for name in a.data_vars:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    assert b.work.attrs["units"] == "J" and float(b.work[-1]) > 0
+
+
 def test_the_hertz_stability_limit_comes_from_the_largest_overlap_energy_allows():
     # a striker of mass M at v0: at most M v0^2 / 2 = (2/5) A d^(5/2) in one contact
     chain = gc.Chain(n=50, radius=5e-3, density=7850.0,
@@ -156,6 +182,13 @@ BAD = [
     (["excitation.kind='velocity'", "excitation.velocity=1", "excitation.beads=[5000]"],
      "excitation.beads"),
     (["boundary.precompression=-1"], "boundary.precompression"),
+    (["excitation.kind='force'", "excitation.peak=10"], "excitation.duration"),
+    (["excitation.kind='force'", "excitation.peak=10", "excitation.duration=0"],
+     "excitation.duration"),
+    (["excitation.kind='force'", "excitation.peak=-1", "excitation.duration=1e-5"],
+     "excitation.peak"),
+    (["excitation.kind='force'", "excitation.peak=10", "excitation.duration=1e-5",
+      "boundary.left='held'"], "boundary.left"),
     (["boundary.right='held'"], "boundary.right"),
     (["run.sensors=[1499]"], "run.sensors"),
     (["run.sensors=[-1]"], "run.sensors"),

@@ -322,3 +322,39 @@ def test_the_force_at_the_struck_end_decays_exponentially_in_a_time_proportional
         assert np.sqrt(np.mean(residual**2)) < 0.1 and np.abs(residual).max() < 0.25
         times.append(-1.0 / slope / (ratio * tau))
     assert max(times) / min(times) < 1.15, times
+
+
+# -- a force pulse on bead 0: momentum and energy balance
+def _pulse_run(integrator, dt, **kw):
+    peak, duration = 100.0, 2e-5
+    chain = gc.Chain(n=200, **STEEL, contact=HERTZ,
+                     excitation={"kind": "force", "peak": peak, "duration": duration})
+    res = gc.simulate(chain, t_end=4e-4, dt=dt, integrator=integrator, sample_every=1e-6,
+                      snapshots=[4e-4], **kw)
+    momentum = float(np.sum(res.data.mass.values * res.data.v.values[-1]))
+    return res, momentum / (2 * peak * duration / math.pi) - 1  # impulse 2 F T / pi
+
+
+def test_a_force_pulse_gives_the_chain_its_impulse():
+    # momentum is conserved between the beads: after the pulse the chain holds its
+    # impulse; RK4 integrates the force in time at 4th order, Verlet at 2nd
+    _, rk4 = _pulse_run("rk4", 2e-8)
+    assert abs(rk4) < 1e-12
+    errors = [abs(_pulse_run("verlet", dt)[1]) for dt in (2e-8, 1e-8, 5e-9)]
+    assert np.log2(errors[0] / errors[1]) == pytest.approx(2.0, abs=0.05)
+    assert np.log2(errors[1] / errors[2]) == pytest.approx(2.0, abs=0.05)
+
+
+@pytest.mark.parametrize("integrator, dts", [("verlet", (2e-8, 1e-8)), ("rk4", (2e-8, 1e-8)),
+                                             ("gear5", (5e-9, 2.5e-9))])
+def test_the_work_of_a_force_pulse_balances_the_energy_at_second_order(integrator, dts):
+    # energy_error = |E - W| / (J^2 / 2 m): the work W is the trapezoid of F du over
+    # each step (second order), the energy the integrator's
+    errors = []
+    for dt in dts:
+        res, _ = _pulse_run(integrator, dt)
+        work = res.data.work.values
+        assert work[-1] > 0 and res.status == "completed"
+        assert float(res.data.energy[-1]) == pytest.approx(work[-1], rel=1e-5)
+        errors.append(float(res.data.energy_error.max()))
+    assert np.log2(errors[0] / errors[1]) == pytest.approx(2.0, abs=0.1)

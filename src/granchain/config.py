@@ -32,6 +32,7 @@ from .model import (
     Beads,
     Boundary,
     ChainModel,
+    ForcePulse,
     InitialState,
     Striker,
     VelocityKick,
@@ -203,7 +204,7 @@ class Contact(_Section):
         return self
 
 
-EXCITATION_KINDS = ("wall", "striker", "velocity")
+EXCITATION_KINDS = ("wall", "striker", "velocity", "force")
 
 
 class Excitation(_Section):
@@ -212,7 +213,9 @@ class Excitation(_Section):
     - ``wall`` (the paper): bead 0 displaced chain.delta0 into bead 1 at t = 0;
     - ``striker``: bead 0 moves at ``velocity`` [m/s] into the chain at rest, with its own
       ``mass`` [kg] if given (default: a bead's); the left end is then free by default;
-    - ``velocity``: the beads ``beads`` move at ``velocity`` [m/s] at t = 0.
+    - ``velocity``: the beads ``beads`` move at ``velocity`` [m/s] at t = 0;
+    - ``force``: a half-sine force on bead 0, ``peak`` [N] at its middle, lasting
+      ``duration`` [s] (the left end is then free).
     """
 
     SECTION: ClassVar[str] = "excitation"
@@ -224,6 +227,10 @@ class Excitation(_Section):
                             "finite, > 0 [kg]", gt=0)
     beads: list[int] | None = _f(None, "velocity: the beads set moving",
                                  "bead indices in [0, chain.n)")
+    peak: float | None = _f(None, "force: the pulse's peak force [N]", "finite, > 0 [N]",
+                            gt=0)
+    duration: float | None = _f(None, "force: the pulse's duration [s]", "finite, > 0 [s]",
+                                gt=0)
 
     @model_validator(mode="after")
     def _check(self):
@@ -237,8 +244,15 @@ class Excitation(_Section):
         if kind == "velocity" and not self.beads:
             raise ValueError("invalid [excitation]: kind = 'velocity' needs excitation.beads, "
                              "a non-empty list of bead indices")
+        if kind == "force":
+            for name in ("peak", "duration"):
+                if getattr(self, name) is None:
+                    raise ValueError(f"invalid [excitation]: kind = 'force' needs "
+                                     f"excitation.{name}; allowed: finite, > 0 "
+                                     f"[{'N' if name == 'peak' else 's'}]")
         for name, kinds in (("velocity", ("striker", "velocity")), ("mass", ("striker",)),
-                            ("beads", ("velocity",))):
+                            ("beads", ("velocity",)), ("peak", ("force",)),
+                            ("duration", ("force",))):
             if getattr(self, name) is not None and kind not in kinds:
                 raise ValueError(f"invalid excitation.{name}: not a parameter of kind = "
                                  f"'{kind}' (it is one of {_one_of(kinds)})")
@@ -315,6 +329,9 @@ class Chain(_Section):
         if self.left == "held" and self.excitation.kind == "striker":
             raise ValueError("invalid boundary.left = 'held': the striker is bead 0, which a "
                              "held end keeps still; allowed: 'free' or 'wall'")
+        if self.left != "free" and self.excitation.kind == "force":
+            raise ValueError(f"invalid boundary.left = {self.left!r}: the force pulse pushes "
+                             "bead 0; allowed: 'free'")
         if self.excitation.kind == "velocity":
             bad = [i for i in self.excitation.beads if not 0 <= i < self.n]
             if bad:
@@ -414,6 +431,8 @@ class Chain(_Section):
             excitation = Striker(float(ex.velocity), None if ex.mass is None else float(ex.mass))
         elif ex.kind == "velocity":
             excitation = VelocityKick(tuple(int(i) for i in ex.beads), float(ex.velocity))
+        elif ex.kind == "force":
+            excitation = ForcePulse(float(ex.peak), float(ex.duration))
         else:
             excitation = WallDisplacement(self.delta0)
         try:
@@ -556,7 +575,8 @@ UNITS: dict[str, dict[str, str]] = {
     "contact": {"law": "", "prefactor": "N m-p (p = contact.exponent)", "exponent": "1",
                 "young": "Pa", "poisson": "1", "a": "N", "b": "m-1", "alpha": "N m-2",
                 "beta": "N m-3"},
-    "excitation": {"kind": "", "velocity": "m s-1", "mass": "kg", "beads": "1"},
+    "excitation": {"kind": "", "velocity": "m s-1", "mass": "kg", "beads": "1", "peak": "N",
+                   "duration": "s"},
     "boundary": {"left": "", "right": "", "precompression": "N"},
     "run": {"t_end": "s", "dt": "s", "integrator": "", "snapshots": "s", "sample_every": "s",
             "record_contacts": "", "contacts_every": "s", "contacts_first": "1",

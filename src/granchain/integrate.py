@@ -96,10 +96,11 @@ def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = Fal
 
 
 CHECKPOINT_FORMAT = "granchain-checkpoint"
-CHECKPOINT_VERSION = 7  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
+CHECKPOINT_VERSION = 8  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
 #                          4: Gear5 prediction in backward differences; 5: run id, kernel
 #                          digest and a SHA-256 of the contents; 6: a user's initial state;
-#                          7: sensors, wall force and maxima
+#                          7: sensors, wall force and maxima; 8: the work of a force
+#                          pulse, the energy error's scale
 
 
 def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
@@ -174,7 +175,7 @@ class Simulation:
                              run.flush_subnormals)
         self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
         self.obs = np.array([0.0, run.front_threshold, run.leading_threshold,
-                             run.max_energy_error])
+                             run.max_energy_error, 0.0])
         self.active = moving
         # maxima over the samples start from the state at t = 0 (beads the run never
         # reaches keep it)
@@ -183,7 +184,8 @@ class Simulation:
             maxima[0] = v0
             maxima[1, :-1] = self.model.contact_forces(u0)
         self.probes = steppers.Probes(self.sensors, np.zeros((self.samples.shape[0],
-                                                              1 + self.sensors.size)), maxima)
+                                                              2 + self.sensors.size)), maxima,
+                                      np.array([0.0, u0[0]]))
         self.step_no, self.n_samples, self.bead_steps = 0, 1, 0
         self.state, self.message = "running", "running"
         self.snap_t, self.snap_u, self.snap_v = [], [], []
@@ -200,6 +202,8 @@ class Simulation:
                                  self.lo, self.active, self.v_scale, self.obs,
                                  self.samples[0], run.flush_subnormals, self._probes(), 0)
             self.obs[0] = self.samples[0, 1]  # E(0)
+            # the energy error's scale: E(0), or what a force pulse can put in
+            self.obs[4] = self.obs[0] if self.obs[0] > 0 else self.model.energy_scale()
         self._record(0)
 
     # -- set-up shared by a fresh start and a resumption
@@ -240,7 +244,8 @@ class Simulation:
         probes = None
         if self._probes() is not None:
             probes = steppers.Probes(self.sensors, self.probes.values[:1].copy(),
-                                     self.probes.maxima[:, :0].copy())
+                                     self.probes.maxima[:, :0].copy(),
+                                     self.probes.totals.copy())
         steppers.run_segment(self.integ, self.law, self.y, self.work, self.inv_mass,
                              self.mass, self.lo, self.run.window, self.active, self.step_no,
                              0, self.stride, scratch, 0, self.v_scale, self.obs,
@@ -251,7 +256,8 @@ class Simulation:
     def _probes(self):
         """The probes the kernels fill, or None when there is nothing to record (no
         sensors, no wall, no maxima): the loop then compiles without them."""
-        if self.sensors.size or self.model.right.kind == "wall" or self.run.record_maxima:
+        if (self.sensors.size or self.model.right.kind == "wall" or self.run.record_maxima
+                or self.model.excitation.kind == "force"):
             return self.probes
         return None
 
@@ -273,7 +279,8 @@ class Simulation:
         or the end of a segment)."""
         return steppers.velocities_now(self.integ, self.law, self.y, self.work,
                                        self.inv_mass, self.lo, self.v_scale,
-                                       self.run.flush_subnormals, self.active)
+                                       self.run.flush_subnormals, self.active,
+                                       self.step_no * self.run.dt)
 
     @property
     def finished(self) -> bool:
@@ -444,6 +451,7 @@ class Simulation:
             "v_initial": np.empty(0) if self.initial is None else self.initial[1],
             "probe_values": self.probes.values[:self.n_samples],
             "maxima": self.probes.maxima,
+            "totals": self.probes.totals,
         }
         arrays["sha256"] = np.frombuffer(checkpoint_digest(arrays).encode(), dtype=np.uint8)
 
@@ -489,10 +497,11 @@ class Simulation:
         self.obs = arrays["obs"].copy()
         self.samples = np.zeros((run.n_steps // self.stride + 1, N_FIELDS))
         self.samples[:meta["n_samples"]] = arrays["samples"]
-        values = np.zeros((self.samples.shape[0], 1 + self.sensors.size))
+        values = np.zeros((self.samples.shape[0], 2 + self.sensors.size))
         values[:meta["n_samples"]] = arrays["probe_values"]
         self.probes = steppers.Probes(self.sensors, values,
-                                      np.ascontiguousarray(arrays["maxima"]))
+                                      np.ascontiguousarray(arrays["maxima"]),
+                                      arrays["totals"].copy())
         self.step_no, self.active = meta["step"], meta["active"]
         self.window_threshold = float(meta["window_threshold"])
         self.n_samples, self.bead_steps = meta["n_samples"], meta["bead_steps"]
@@ -517,7 +526,7 @@ CHECKPOINT_ARRAYS = {"meta": np.uint8, "sha256": np.uint8, "y": np.float64,
                      "snap_t": np.float64, "snap_u": np.float64, "snap_v": np.float64,
                      "contact_t": np.float64, "contacts": np.int8, "u_initial": np.float64,
                      "v_initial": np.float64, "probe_values": np.float64,
-                     "maxima": np.float64}
+                     "maxima": np.float64, "totals": np.float64}
 CHECKPOINT_META = {"format": str, "format_version": int, "granchain_version": str,
                    "kernel_digest": str, "run_id": str, "config": dict, "step": int,
                    "active": int, "n_samples": int, "window_threshold": float,
@@ -632,7 +641,7 @@ def _check_checkpoint_state(path, meta, arrays, sim: Simulation) -> None:
          "out is not a path")
     shapes = {"y": (sim.spec.kernel.STATE_ROWS, n),
               "work": (sim.spec.kernel.WORK_ROWS, n),
-              "obs": (4,), "samples": (n_samples, N_FIELDS)}
+              "obs": (5,), "samples": (n_samples, N_FIELDS)}
     snap_steps = sorted(s for s in set(_steps_of(run.snapshot_times, run.dt)) if s <= step)
     shapes.update(snap_t=(len(snap_steps),), snap_u=(len(snap_steps), n),
                   snap_v=(len(snap_steps), n))
@@ -644,21 +653,21 @@ def _check_checkpoint_state(path, meta, arrays, sim: Simulation) -> None:
     shapes.update(contact_t=(n_maps,), contacts=(n_maps, sim.n_contacts))
     initial = (n,) if arrays["u_initial"].size else (0,)
     shapes.update(u_initial=initial, v_initial=initial,
-                  probe_values=(n_samples, 1 + len(run.sensors)),
-                  maxima=(2, n if run.record_maxima else 0))
+                  probe_values=(n_samples, 2 + len(run.sensors)),
+                  maxima=(2, n if run.record_maxima else 0), totals=(2,))
     for name, shape in shapes.items():
         need(arrays[name].shape == shape,
              f"{name} has shape {arrays[name].shape}, expected {shape}")
     # (samples may hold NaN: a front centroid with no front; their times are checked below)
     for name in ("y", "work", "obs", "snap_t", "snap_u", "snap_v", "contact_t", "u_initial",
-                 "v_initial", "probe_values", "maxima"):
+                 "v_initial", "probe_values", "maxima", "totals"):
         need(np.isfinite(arrays[name]).all(), f"{name} holds non-finite values")
     need(np.array_equal(arrays["snap_t"], np.array(snap_steps, dtype=np.float64) * run.dt),
          "snapshot times disagree with the configuration")
     need(((arrays["contacts"] == 0) | (arrays["contacts"] == 1)).all(),
          "the contact map holds values other than 0 and 1")
     expected = np.array([run.front_threshold, run.leading_threshold, run.max_energy_error])
-    need(np.array_equal(arrays["obs"][1:], expected),
+    need(np.array_equal(arrays["obs"][1:4], expected),
          "observation thresholds disagree with the configuration")
     samples = arrays["samples"]
     need(np.array_equal(samples[:, 0], np.arange(n_samples) * sim.stride * run.dt),
@@ -715,10 +724,13 @@ def signals_deferred(signals):
 def _window_threshold(model: ChainModel, run: Run, u0, v0) -> float:
     """The displacement [m] beyond which a bead joins the front-following window:
     run.window_tolerance times the excitation's scale max |u0| + max |v0| / omega_max
-    (a velocity v0 displaces a bead by about v0 / omega); 0 (exact) without a window."""
+    (a velocity v0 displaces a bead by about v0 / omega; a pulse of impulse J gives bead 0
+    about J / m_0); 0 (exact) without a window."""
     if not run.window:
         return 0.0
     scale = float(np.abs(u0).max() + np.abs(v0).max() / model.omega_max)
+    impulse = getattr(model.excitation, "impulse", 0.0)  # a force pulse: J / (m_0 omega)
+    scale += impulse / (float(model.masses[0]) * model.omega_max)
     return run.window_tolerance * scale
 
 

@@ -188,6 +188,30 @@ class VelocityKick(Excitation):
         return {"kind": self.kind, "beads": list(self.beads_moved), "velocity": self.velocity}
 
 
+@dataclass(frozen=True)
+class ForcePulse(Excitation):
+    """A force on bead 0, into the chain: F(t) = peak sin(pi t / duration) [N] for
+    0 <= t < duration, then none; the chain is at rest at t = 0. Its work on the chain is
+    recorded (``work(t)``), and the energy error is |E - W| relative to
+    :meth:`ChainModel.energy_scale`."""
+
+    peak: float
+    duration: float
+    kind: ClassVar[str] = "force"
+    moves_first_bead: ClassVar[bool] = True
+
+    def initial_state(self, beads):
+        return np.zeros(beads.n), np.zeros(beads.n)
+
+    @property
+    def impulse(self) -> float:
+        """The pulse's momentum, 2 peak duration / pi [N s]."""
+        return 2.0 * self.peak * self.duration / math.pi
+
+    def as_dict(self):
+        return {"kind": self.kind, "peak": self.peak, "duration": self.duration}
+
+
 @dataclass(frozen=True, eq=False)
 class InitialState(Excitation):
     """A user's state at t = 0: displacements u0 [m] and velocities v0 [m/s], shape [n]."""
@@ -229,6 +253,8 @@ class ChainModel:
             raise ValueError("a held right end is not available (right: 'free' or 'wall')")
         if not (math.isfinite(self.precompression) and self.precompression >= 0.0):
             raise ValueError("the precompression must be finite and >= 0 [N]")
+        if isinstance(self.excitation, ForcePulse) and self.left.kind != "free":
+            raise ValueError("the force pulse pushes bead 0, so the left end must be free")
         if self.left.held and self.excitation.moves_first_bead:
             raise ValueError(f"the {self.excitation.kind} excitation moves bead 0, which a "
                              "held left end keeps still; use a free or wall left end")
@@ -268,7 +294,8 @@ class ChainModel:
         from ._kernels import laws
 
         plain = self.law.kernel_law()
-        if not self.loaded and self.left.kind != "wall" and self.right.kind != "wall":
+        pulse = isinstance(self.excitation, ForcePulse)
+        if not (self.loaded or pulse) and "wall" not in (self.left.kind, self.right.kind):
             return plain
         static = self.static_overlap
         load = float(laws.force_of(plain, static)) if self.loaded else 0.0
@@ -282,8 +309,11 @@ class ChainModel:
                 return laws.LoadEnd(load)
             return laws.FreeEnd()
 
-        return laws.Contacts(plain, float(static),
-                             end(self.left, float(self.beads.radii[0])),
+        left = end(self.left, float(self.beads.radii[0]))
+        if pulse:  # (a loaded free end and a pulse: not offered; the pulse alone)
+            left = laws.PulseEnd(float(self.excitation.peak), float(self.excitation.duration),
+                                 0.0)
+        return laws.Contacts(plain, float(static), left,
                              end(self.right, float(self.beads.radii[-1])))
 
     def stiffness_at(self, delta, rate=0.0, accel=0.0):
@@ -291,6 +321,14 @@ class ChainModel:
         state (the law's, at delta + the static overlap)."""
         return self.law.stiffness_at(np.asarray(delta, dtype=np.float64) + self.static_overlap,
                                      rate, accel)
+
+    def drive_derivatives(self) -> tuple[float, float, float]:
+        """dF/dt, d2F/dt2, d3F/dt3 at t = 0 of the external force on bead 0 [N/s^k] (a
+        force pulse's; zeros otherwise): Gear5's starting derivatives need them."""
+        if not isinstance(self.excitation, ForcePulse):
+            return 0.0, 0.0, 0.0
+        w = math.pi / self.excitation.duration
+        return self.excitation.peak * w, 0.0, -self.excitation.peak * w**3
 
     def end_stiffnesses(self, u) -> tuple[float, float]:
         """dF/d(overlap) [N/m] of the left and right wall contacts at displacements u
@@ -333,6 +371,13 @@ class ChainModel:
     def _excess(law, delta, static):
         return law.excess_energy(np.asarray(delta, dtype=np.float64), static)
 
+    def energy_scale(self) -> float:
+        """The energy [J] the energy error is relative to: E(0), or for a force pulse
+        J^2 / (2 m_0), J its impulse (what it gives a free bead 0)."""
+        if isinstance(self.excitation, ForcePulse):
+            return self.excitation.impulse**2 / (2.0 * float(self.masses[0]))
+        return self.initial_energy()
+
     def overlap_range(self) -> tuple[float, float]:
         """(lowest, highest) overlap [m] any contact can reach: where one contact alone
         would hold all the energy the excitation puts in (energy conservation; an
@@ -347,6 +392,13 @@ class ChainModel:
 
         high = static + overlap_at_energy(excess, energy, 1.0)
         low = static + overlap_at_energy(excess, energy, -1.0)
+        if isinstance(self.excitation, ForcePulse):
+            # bead 0 pushed by at most `peak`: a suddenly applied load at most doubles a
+            # contact's static response, and the pulse's impulse gives one contact at most
+            # J^2 / (2 m_0) (the larger of the two bounds)
+            high = max(high, _solve_force(law, 2.0 * self.excitation.peak
+                                          + self.precompression),
+                       static + overlap_at_energy(excess, self.energy_scale(), 1.0))
         if law.pushes_only:
             low = max(low, 0.0)
         return low, high

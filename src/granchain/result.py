@@ -65,11 +65,15 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
         if model.right.kind == "wall":
             data_vars["wall_force"] = ("t", values[:, 0].copy(), {
                 "long_name": "force of the last bead on the right-hand wall", "units": "N"})
+        if model.excitation.kind == "force":
+            data_vars["work"] = ("t", values[:, 1].copy(), {
+                "long_name": "work done on bead 0 by the force pulse (trapezoid in its "
+                             "displacement, each step)", "units": "J"})
         if len(sensors):
             coords_extra["sensor"] = ("sensor", np.asarray(sensors, dtype=np.int64), {
                 "long_name": "contact j of the sensor, between beads j and j+1",
                 "units": "1"})
-            data_vars["contact_force"] = (("t", "sensor"), values[:, 1:].copy(), {
+            data_vars["contact_force"] = (("t", "sensor"), values[:, 2:].copy(), {
                 "long_name": "force of the sensor's contact (static load included; "
                              "positive: compression)", "units": "N"})
     snap_t, snap_u, snap_v = snaps

@@ -89,7 +89,7 @@ class Gear5(NamedTuple):
 
     dt: float
 
-    PASSES = (Accelerations(0), Gear5Advance())
+    PASSES = (Accelerations(0, 1.0), Gear5Advance())  # a(predicted u) at t_{n+1}
     STATE_ROWS = 6
     WORK_ROWS = 3
     REACH = 2  # one force evaluation a step; one bead of margin (zeros cost no bit)

@@ -90,6 +90,16 @@ class LoadEnd(NamedTuple):
     force: float  # [N], > 0 pushes into the chain
 
 
+class PulseEnd(NamedTuple):
+    """A force pushing bead 0 into the chain: peak sin(pi t / duration) [N] for
+    0 <= t < duration, then none; ``time`` [s] is the time the law is evaluated at (set
+    by the loop through :func:`at_time` and :func:`later`)."""
+
+    peak: float  # [N]
+    duration: float  # [s]
+    time: float  # [s]
+
+
 class Contacts(NamedTuple):
     """A law with every contact pressed ``static_overlap`` [m] at rest, and what holds
     each end: :class:`FreeEnd`, :class:`WallEnd` or :class:`LoadEnd`. Displacements are
@@ -343,6 +353,14 @@ def right_energy(end, u):
 
 @overload(left_force, inline="always")
 def _left_force(end, u):
+    if _is(end, PulseEnd):
+
+        def impl(end, u):
+            if 0.0 <= end.time < end.duration:
+                return end.peak * math.sin(math.pi * end.time / end.duration)
+            return 0.0
+
+        return impl
     if _is(end, WallEnd):
         # the wall on the left is compressed when bead 0 moves left (u < 0)
         return lambda end, u: contact_force(end.law, end.static_overlap - u)
@@ -362,6 +380,54 @@ def _right_force(end, u):
     if _is(end, FreeEnd):
         return lambda end, u: 0.0
     return None
+
+
+# -- laws that depend on time (a force pulse): the loop sets the time of each evaluation
+
+def at_time(law, t):
+    """``law`` evaluated at time t [s] (itself for every law that does not depend on
+    time: then compiled away)."""
+    raise NotImplementedError
+
+
+def later(law, offset):
+    """``law`` evaluated ``offset`` [s] after its own time (a stage of a step)."""
+    raise NotImplementedError
+
+
+def driven(law):
+    """Whether an external force works on the chain (compile-time constant)."""
+    raise NotImplementedError
+
+
+def is_pulsed(law):
+    """Whether the law is a chain whose bead 0 a force pulse drives (typing time)."""
+    if not _is(law, Contacts):
+        return False
+    return _is(law.types[list(law.fields).index("left")], PulseEnd)
+
+
+@overload(at_time, inline="always")
+def _at_time(law, t):
+    if is_pulsed(law):
+        return lambda law, t: Contacts(law.law, law.static_overlap,
+                                       PulseEnd(law.left.peak, law.left.duration, t),
+                                       law.right)
+    return lambda law, t: law
+
+
+@overload(later, inline="always")
+def _later(law, offset):
+    if is_pulsed(law):
+        return lambda law, offset: at_time(law, law.left.time + offset)
+    return lambda law, offset: law
+
+
+@overload(driven, inline="always")
+def _driven(law):
+    if is_pulsed(law):
+        return lambda law: True
+    return lambda law: False
 
 
 @overload(left_energy, inline="always")

@@ -18,8 +18,9 @@ FIELDS = ("t", "energy", "energy_error", "front_amplitude", "front_index", "fron
           "leading_index", "front_centroid", "front_energy")
 N_FIELDS = len(FIELDS)
 
-# obs_params layout
-E0, FRONT_THRESHOLD, LEADING_THRESHOLD, MAX_ENERGY_ERROR = 0, 1, 2, 3
+# obs_params layout: E(0) [J], thresholds, the largest relative energy error, and the
+# energy scale [J] the error is relative to (E(0), or the work a force pulse can do)
+E0, FRONT_THRESHOLD, LEADING_THRESHOLD, MAX_ENERGY_ERROR, ENERGY_SCALE = 0, 1, 2, 3, 4
 
 OK, NOT_FINITE, ENERGY_DRIFT = 0, 1, 2
 
@@ -102,9 +103,10 @@ def observe_scratch(n):
 
 
 @njit(cache=True)
-def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out, scratch):
+def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out, scratch, work=0.0):
     """Fill out[1:] for the state (u, v = v_raw * v_scale); beads >= hi are at rest.
-    ``scratch``: from :func:`observe_scratch`.
+    ``scratch``: from :func:`observe_scratch`; ``work``: the work an external force has
+    done on the chain [J], so that the energy error is |E - E(0) - W| / scale.
 
     Returns OK, NOT_FINITE (energy is NaN or inf) or ENERGY_DRIFT (relative energy error
     above params[MAX_ENERGY_ERROR]).
@@ -125,7 +127,8 @@ def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out, scratch):
     amplitude = top * v_scale
     energy = kinetic + potential
     e0 = params[E0]
-    error = abs(energy - e0) / (e0 if e0 > 0.0 else 1.0)
+    scale = params[ENERGY_SCALE]
+    error = abs(energy - e0 - work) / (scale if scale > 0.0 else 1.0)
     out[1] = energy
     out[2] = error
 
@@ -175,16 +178,19 @@ def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out, scratch):
 class Probes(NamedTuple):
     """What is recorded besides the samples (passed to ``run_segment`` as ``probes``):
 
-    ``sensors``: contact indices whose force [N] goes to ``values[sample, 1 + k]``;
+    ``sensors``: contact indices whose force [N] goes to ``values[sample, 2 + k]``;
     ``values[sample, 0]``: the force on a right-hand wall [N] (0 without one);
+    ``values[sample, 1]``: the work done by an external force so far [J];
+    ``totals``: [work so far [J], bead 0's displacement at the last step [m]];
     ``maxima[0, i]``: the largest velocity of bead i over the samples [m/s];
     ``maxima[1, j]``: the largest force of contact j over the samples [N] (shape [2, 0]:
     maxima not recorded).
     """
 
     sensors: np.ndarray  # int64 [n_sensors]
-    values: np.ndarray  # float64 [n_samples, 1 + n_sensors]
+    values: np.ndarray  # float64 [n_samples, 2 + n_sensors]
     maxima: np.ndarray  # float64 [2, n]
+    totals: np.ndarray  # float64 [2]
 
 
 @njit(cache=True)
@@ -202,10 +208,11 @@ def record_probes(law, u, v_raw, v_scale, lo, hi, probes, sample):
     are at rest: their maxima are set from the initial state)."""
     row = probes.values[sample]
     row[0] = -right_end_force(law, u[u.size - 1])
+    row[1] = probes.totals[0]
     sensors = probes.sensors
     for k in range(sensors.size):
         j = sensors[k]
-        row[1 + k] = contact_force(law, u[j] - u[j + 1])
+        row[2 + k] = contact_force(law, u[j] - u[j + 1])
     if probes.maxima.shape[1] > 0:  # maxima recorded
         _running_maxima(law, u, v_raw, v_scale, max(lo, 0), hi, probes.maxima[0],
                         probes.maxima[1])

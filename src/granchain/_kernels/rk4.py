@@ -40,10 +40,10 @@ class RK4(NamedTuple):
 
     dt: float
 
-    PASSES = (RK4FreezeEdges(), Accelerations(0), RK4Stage(0.5, 0.0, 0),
-              StageAccelerations(1, 4), RK4Stage(0.5, 0.25, 0),
-              StageAccelerations(2, 4), RK4Stage(1.0, 0.5, 1),
-              StageAccelerations(3, 4), RK4Final())
+    PASSES = (RK4FreezeEdges(), Accelerations(0, 0.0), RK4Stage(0.5, 0.0, 0),
+              StageAccelerations(1, 4, 0.5), RK4Stage(0.5, 0.25, 0),
+              StageAccelerations(2, 4, 0.5), RK4Stage(1.0, 0.5, 1),
+              StageAccelerations(3, 4, 1.0), RK4Final())
     STATE_ROWS = 2
     WORK_ROWS = 5
     REACH = 3  # two chained force evaluations a step, and one bead of margin

@@ -10,6 +10,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.extending import overload
 
 from .fpenv import enter_flush_to_zero, leave_flush_to_zero
 from .gear5 import (  # noqa: F401  (re-exported: tests and analysis use them)
@@ -22,6 +23,7 @@ from .gear5 import (  # noqa: F401  (re-exported: tests and analysis use them)
     GEAR5_R2_WEIGHTS,
     Gear5,
 )
+from .laws import at_time, driven, is_pulsed, left_end_force
 from .observe import N_FIELDS, Probes, observe, observe_scratch, record_probes
 from .rk4 import RK4
 from .stepping import positions, prepare, reach, step, step_parallel, velocity
@@ -130,14 +132,17 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
     scratch = observe_scratch(n)
     for _ in range(n_steps):
         hi = min(n, active + margin) if window else n
-        keep = (step_no + 1) % stride == 0 or step_no + 1 == last
+        # a driven chain keeps every step: the work needs bead 0's position each step
+        keep = (step_no + 1) % stride == 0 or step_no + 1 == last or driven(law)
+        law_now = at_time(law, step_no * dt)  # the law itself unless it depends on time
         # blocks is None: numba prunes the parallel branch at compile time
         if blocks is not None and hi - lo >= blocks.min_beads:
-            step_parallel(integrator, law, y, work, inv_mass, lo, hi, blocks.count, flush,
-                          keep)
+            step_parallel(integrator, law_now, y, work, inv_mass, lo, hi, blocks.count,
+                          flush, keep)
         else:
-            step(integrator, law, y, work, inv_mass, lo, hi, keep)
+            step(integrator, law_now, y, work, inv_mass, lo, hi, keep)
         step_no += 1
+        add_work(integrator, law, y, work, step_no * dt, dt, probes)
         # tracked in both modes: observations use it
         active = extend_active(y, active, threshold, margin)
         if step_no % stride == 0:
@@ -152,15 +157,52 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
     return step_no, active, n_samples, status
 
 
+def add_work(integrator, law, y, work, t, dt, probes):
+    """probes.totals[0] += the work [J] of the external force on bead 0 over the step
+    that ended at t: the trapezoid in bead 0's displacement, (F(t - dt) + F(t))/2 du
+    (second order). totals[1] keeps bead 0's displacement at the step's end [m]. Nothing
+    for a chain that no force drives (compiled away)."""
+    raise NotImplementedError
+
+
+def work_done(law, probes):
+    """The work done on the chain so far [J] (0.0 if no force drives it)."""
+    raise NotImplementedError
+
+
+@overload(add_work, inline="always")
+def _add_work(integrator, law, y, work, t, dt, probes):
+    if not is_pulsed(law):
+        return lambda integrator, law, y, work, t, dt, probes: None
+
+    def impl(integrator, law, y, work, t, dt, probes):
+        totals = probes.totals
+        u_now = positions(integrator, y, work)[0]
+        force_then = left_end_force(at_time(law, t - dt), 0.0)
+        force_now = left_end_force(at_time(law, t), 0.0)
+        totals[0] += 0.5 * (force_then + force_now) * (u_now - totals[1])
+        totals[1] = u_now
+    return impl
+
+
+@overload(work_done, inline="always")
+def _work_done(law, probes):
+    if is_pulsed(law):
+        return lambda law, probes: probes.totals[0]
+    return lambda law, probes: 0.0
+
+
 @njit(cache=True, inline="always")
 def _observe_state(integrator, law, y, work, inv_mass, mass, lo, active, v_scale, obs_params,
                    row, scratch, probes, sample):
     # One bead beyond the last nonzero one: Verlet's velocity there is dt/2 a, nonzero as
     # soon as its left contact closes (zeros change no other observation).
     hi = min(y.shape[1], active + 1)
+    law = at_time(law, row[0])  # row[0]: the time of the observation
     vel, scale = velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale)
     u = positions(integrator, y, work)
-    status = observe(law, u, vel, scale, mass, lo, hi, obs_params, row, scratch)
+    status = observe(law, u, vel, scale, mass, lo, hi, obs_params, row, scratch,
+                     work_done(law, probes))
     if probes is not None:
         record_probes(law, u, vel, scale, lo, hi, probes, sample)
     return status
@@ -178,7 +220,7 @@ def observe_now(integrator, law, y, work, inv_mass, mass, lo, active, v_scale, o
 
 
 @njit(cache=True)
-def velocities_now(integrator, law, y, work, inv_mass, lo, v_scale, flush, active=-1):
+def velocities_now(integrator, law, y, work, inv_mass, lo, v_scale, flush, active=-1, t=0.0):
     """A copy of the velocities of every bead [m/s] (for snapshots). With ``active`` >= 0
     (one past the last bead that moved) only beads up to two reaches beyond it are
     computed: the steps never touched those further on, which are at rest (v = 0
@@ -186,7 +228,7 @@ def velocities_now(integrator, law, y, work, inv_mass, lo, v_scale, flush, activ
     old = enter_flush_to_zero(flush)
     n = y.shape[1]
     hi = n if active < 0 else min(n, active + 2 * reach(integrator) + 2)
-    vel, scale = velocity(integrator, law, y, work, inv_mass, lo, hi, v_scale)
+    vel, scale = velocity(integrator, at_time(law, t), y, work, inv_mass, lo, hi, v_scale)
     out = np.zeros(n)
     for i in range(hi):
         out[i] = vel[i] * scale

@@ -36,6 +36,7 @@ from numba.extending import overload
 
 from .forces import accelerations
 from .fpenv import enter_flush_to_zero, leave_flush_to_zero
+from .laws import later
 
 
 def run_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
@@ -90,28 +91,34 @@ overload(reach, inline="always")(_class_constant("REACH"))
 
 
 class Accelerations(NamedTuple):
-    """The pass work[target] = a(y[0]): the accelerations at the current positions."""
+    """The pass work[target] = a(y[0]): the accelerations at the current positions, at
+    the time t_n + stage dt (for laws that depend on time)."""
 
     target: int
+    stage: float = 0.0
 
 
 class StageAccelerations(NamedTuple):
-    """The pass work[target] = a(work[source]): the accelerations at stage positions.
-    (A type of its own, not a flag: the arrays the loop reads and writes are then known
-    when it is compiled, which RK4's four passes need to run at full speed.)"""
+    """The pass work[target] = a(work[source]): the accelerations at stage positions, at
+    the time t_n + stage dt. (A type of its own, not a flag: the arrays the loop reads
+    and writes are then known when it is compiled, which RK4's four passes need to run
+    at full speed.)"""
 
     target: int
     source: int
+    stage: float = 0.0
 
 
 @njit(cache=True, inline="always")
 def _accelerations_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-    accelerations(law, y[0], inv_mass, work[p.target], i0, i1)
+    accelerations(later(law, p.stage * integrator.dt), y[0], inv_mass, work[p.target], i0,
+                  i1)
 
 
 @njit(cache=True, inline="always")
 def _stage_accelerations_pass(p, integrator, law, y, work, inv_mass, i0, i1, lo, hi, keep):
-    accelerations(law, work[p.source], inv_mass, work[p.target], i0, i1)
+    accelerations(later(law, p.stage * integrator.dt), work[p.source], inv_mass,
+                  work[p.target], i0, i1)
 
 
 Accelerations.RUN = _accelerations_pass

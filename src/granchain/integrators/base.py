@@ -73,6 +73,8 @@ class Integrator:
         """
         n = u0.size
         moving = np.flatnonzero((u0 != 0.0) | (v0 != 0.0))
+        if any(getattr(law, "drive_derivatives", lambda: (0.0,))()):
+            moving = np.union1d(moving, [0])  # a force drives bead 0 from t = 0
         m = min(n, int(moving[-1]) + 1 + COUPLINGS_REACHED) if moving.size else min(n, lo)
         y = np.zeros((self.kernel.STATE_ROWS, n))
         a0 = np.zeros(m)

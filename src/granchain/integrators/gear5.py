@@ -47,6 +47,8 @@ class Gear5(Integrator):
 
         def jmul(x):
             x = x.copy()
+            if x.size == 0:
+                return x
             x[:lo] = 0.0
             f = k * (x[:-1] - x[1:])
             out = (np.concatenate(([0.0], f)) - np.concatenate((f, [0.0]))) * inv_mass
@@ -55,7 +57,15 @@ class Gear5(Integrator):
             out[:lo] = 0.0
             return out
 
+        # a force on bead 0 that depends on time adds its own derivatives there
+        f1, f2, f3 = getattr(law, "drive_derivatives", lambda: (0.0, 0.0, 0.0))()
         d3 = jmul(v0)
+        if d3.size:
+            d3[0] += f1 * inv_mass[0]
         d4 = jmul(a0)
+        if d4.size:
+            d4[0] += f2 * inv_mass[0]
         d5 = jmul(d3)
+        if d5.size:
+            d5[0] += f3 * inv_mass[0]
         return factorial_scaled(dt, [u0, v0, a0, d3, d4, d5])
