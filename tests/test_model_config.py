@@ -200,3 +200,11 @@ def test_bad_new_keys_give_one_line_naming_the_parameter_and_exit_2(tmp_path, ov
         assert len(lines) == 1, result.output
         assert parameter in lines[0], lines[0]
         assert not os.path.exists("o.nc")
+
+
+@pytest.mark.parametrize("tables", [{}, {"boundary": {"right": "wall"}},
+                                    {"excitation": {"kind": "striker", "velocity": 1.0,
+                                                    "mass": 1e-4}}])
+def test_the_bilinear_chains_quick_omega_max_is_the_models(tables):
+    chain = gc.Chain(n=30, **tables)
+    assert chain.omega_max == chain.model().omega_max

@@ -37,6 +37,7 @@ from .model import (
     Striker,
     VelocityKick,
     WallDisplacement,
+    highest_frequency,
     long_wave_speed,
     sphere_mass,
 )
@@ -406,7 +407,13 @@ class Chain(_Section):
     @property
     def omega_max(self) -> float:
         """Highest angular frequency of the chain, 2 sqrt(K_max/m_min) [rad/s]
-        (:attr:`granchain.model.ChainModel.omega_max`)."""
+        (:attr:`granchain.model.ChainModel.omega_max`; for the bilinear law, whose
+        stiffness is one number, without building the model)."""
+        if self.contact.law == "bilinear":
+            lightest = self.mass
+            if self.excitation.kind == "striker" and self.excitation.mass is not None:
+                lightest = min(lightest, self.excitation.mass)
+            return highest_frequency(self.law.max_stiffness, lightest)
         return self.model().omega_max
 
     def rest_positions(self):

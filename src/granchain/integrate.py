@@ -255,7 +255,7 @@ class Simulation:
 
     def _probes(self):
         """The probes the kernels fill, or None when there is nothing to record (no
-        sensors, no wall, no maxima): the loop then compiles without them."""
+        sensors, wall, maxima or force pulse): the loop then compiles without them."""
         if (self.sensors.size or self.model.right.kind == "wall" or self.run.record_maxima
                 or self.model.excitation.kind == "force"):
             return self.probes
