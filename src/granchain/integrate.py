@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from . import integrators
-from ._kernels import KERNEL_DIGEST, steppers
+from ._kernels import KERNEL_DIGEST, compile_lock, steppers
 from ._kernels.observe import FIELDS, N_FIELDS
 from ._version import __version__
 from .config import Chain, Config, Run, check_compatible, config_from_dict, shown
@@ -157,6 +157,10 @@ class Simulation:
     """
 
     def __init__(self, chain: Chain, run: Run, *, initial=None):
+        with compile_lock():  # set-up compiles or loads kernels: one process at a time
+            self._start(chain, run, initial)
+
+    def _start(self, chain: Chain, run: Run, initial):
         check_resources(chain, run)
         model = chain.model(initial)
         if initial is not None:  # a user's state sets the largest overlap, hence dt's limit
@@ -517,7 +521,8 @@ class Simulation:
         self._own_checkpoints = {str(path.resolve())}
         self.checkpoint_error = None
         self._setup_schedule()
-        self._compile()
+        with compile_lock():
+            self._compile()
         return self
 
 

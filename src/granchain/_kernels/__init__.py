@@ -12,6 +12,7 @@ this package's source files, so that any change to any of them compiles afresh.
 """
 
 import atexit
+import contextlib
 import hashlib
 import os
 import shutil
@@ -125,6 +126,30 @@ def prune_stale_caches(current: str, max_age_s: float = STALE_CACHE_AGE_S) -> li
         shutil.rmtree(folder, ignore_errors=True)
         removed.append(str(folder))
     return removed
+
+
+@contextlib.contextmanager
+def compile_lock():
+    """Held (an exclusive lock on a file in the kernel cache) while a process compiles
+    or loads its kernels, so that two processes never compile the same kernels at once.
+    numba names the machine code of a compilation by the order of compilations in its
+    process; two processes compiling concurrently can each cache half of a parallel
+    kernel under different names, and a third that loads both halves crashes (numba
+    issue 10128; seen here as a segfault of the two-thread Verlet step). Without a
+    lockable file (no fcntl, a read-only cache) it does nothing."""
+    try:
+        import fcntl
+
+        handle = open(os.path.join(_cache_dir, ".compile.lock"), "a")  # noqa: SIM115
+    except (ImportError, OSError):
+        yield
+        return
+    with handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
 
 
 # numba picks a function's cache directory when it is decorated; the setting is restored
