@@ -35,7 +35,7 @@ precompression = 0.0
 [run]
 t_end = 4e-4
 dt = 5e-8
-integrator = "verlet"
+integrator = "rk4"
 sensors = [10, 50, 100]
 record_maxima = true
 sample_every = 1e-6
@@ -137,14 +137,15 @@ def test_the_hertz_stability_limit_comes_from_the_largest_overlap_energy_allows(
     stiffness = 1.5 * a * math.sqrt(d_max)
     omega = 2 * math.sqrt(stiffness / chain.mass)
     assert chain.model().omega_max == pytest.approx(omega, rel=1e-9)
-    limit = gc.INTEGRATORS["verlet"].stability / omega
+    limit = min(2.0, gc.INTEGRATORS["rk4"].stability) / omega  # as check_compatible
     for factor, ok in ((0.99, True), (1.01, False)):
         dt = factor * limit
-        run = {"t_end": 10 * dt, "dt": dt, "sample_every": dt, "integrator": "verlet"}
+        run = {"t_end": 10 * dt, "dt": dt, "sample_every": dt, "integrator": "rk4",
+               "record_maxima": True}
         if ok:
             gc.simulate(chain, **run)
         else:
-            with pytest.raises(gc.ConfigError, match="stability limit of verlet"):
+            with pytest.raises(gc.ConfigError, match="stability limit of rk4"):
                 gc.simulate(chain, **run)
 
 

@@ -89,6 +89,7 @@ def _striker_run(v0, n=150, mass=None, steps=16000, per_tau=200, snapshot_fracti
     dt = tau / per_tau
     t_end = steps * dt
     snapshots = [round(f * steps) * dt for f in snapshot_fractions]
+    kw.setdefault("record_maxima", True)  # (one compiled loop for all of these runs)
     return chain, tau, gc.simulate(chain, t_end=t_end, dt=dt, integrator="rk4",
                                    sample_every=20 * dt, snapshots=snapshots, **kw)
 
@@ -140,8 +141,7 @@ def test_hertz_solitary_wave_matches_nesterenkos_long_wave_solution():
     # V^2 = (4/5) c^2 xi_m^(1/2), c^2 = A a^(5/2) / m. The long-wave approximation is
     # good to a few percent for the discrete chain.
     a = 2 * STEEL["radius"]
-    chain, tau, res = _striker_run(1.0, snapshot_fractions=np.linspace(0.6, 1.0, 9),
-                                   record_maxima=True)
+    chain, tau, res = _striker_run(1.0, snapshot_fractions=np.linspace(0.6, 1.0, 9))
     d = res.data
     t = d.t.values
     late = t > 0.5 * t[-1]
@@ -186,8 +186,8 @@ def test_a_precompressed_chain_without_excitation_stays_still(right):
     model = chain.model()
     # the static overlap carries F0, by the law's own numbers
     assert float(chain.law.force(model.static_overlap)) == pytest.approx(F0, rel=1e-14)
-    res = gc.simulate(chain, t_end=1e-3, dt=1e-8, integrator="verlet", snapshots=[1e-3],
-                      window=False)
+    res = gc.simulate(chain, t_end=1e-3, dt=1e-8, integrator="rk4", snapshots=[1e-3],
+                      window=False, sensors=[0])
     # still to rounding of the static overlap (a wall's own overlap is rounded to
     # carry the same force as the beads' to an ulp)
     assert np.abs(res.data.u.values).max() < 1e-14 * model.static_overlap
@@ -283,7 +283,7 @@ def _heavy_striker(ratio, n=400, steps=30000):
                      excitation={"kind": "striker", "velocity": 1.0, "mass": ratio * bead})
     tau = (bead / chain.law.prefactor) ** 0.4
     dt = tau / 100
-    res = gc.simulate(chain, t_end=steps * dt, dt=dt, integrator="verlet",
+    res = gc.simulate(chain, t_end=steps * dt, dt=dt, integrator="rk4",
                       sample_every=20 * dt, snapshots=[steps * dt], sensors=[0])
     v = res.data.v.values[-1]
     peaks = [i for i in range(2, n - 1) if v[i] > v[i - 1] and v[i] >= v[i + 1]
