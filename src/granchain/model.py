@@ -290,7 +290,11 @@ class ChainModel:
     def kernel_law(self):
         """The compiled law of the whole chain: the plain law (free or held ends, no
         load) or the law wrapped with its static overlap and its ends
-        (:class:`granchain._kernels.laws.Contacts`)."""
+        (:class:`granchain._kernels.laws.Contacts`); built once per model."""
+        return self._kernel_law
+
+    @functools.cached_property
+    def _kernel_law(self):
         from ._kernels import laws
 
         plain = self.law.kernel_law()
@@ -447,23 +451,13 @@ class ChainModel:
 
 
 def _solve_force(law: ContactLaw, force: float) -> float:
-    """The overlap [m] at which ``law`` pushes with ``force`` [N] (bisection; F is
-    increasing in compression for every law here)."""
-    if force <= 0.0:
-        return 0.0
-    hi = 1e-12
-    while not law.force(hi) >= force:
-        hi *= 2.0
-        if not math.isfinite(hi):
-            raise ValueError(f"the law never reaches the precompression {force:g} N")
-    lo = 0.0
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if law.force(mid) >= force:
-            hi = mid
-        else:
-            lo = mid
-    return float(hi)
+    """The overlap [m] at which ``law`` pushes with ``force`` [N] (the bisection of
+    :func:`granchain.contact.overlap_at_energy` on F, increasing in compression for every
+    law here)."""
+    overlap = overlap_at_energy(law.force, force, 1.0)
+    if not math.isfinite(overlap):
+        raise ValueError(f"the law never reaches the precompression {force:g} N")
+    return overlap
 
 
 def _static_for(wall: ContactLaw, wall_kernel, load: float) -> float:
