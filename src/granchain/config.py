@@ -744,8 +744,12 @@ class Run(_Section):
     sensors: list[int] = _f([], "contacts whose force is sampled every sample_every "
                             "(variable contact_force(t, sensor))",
                             "contact indices in [0, chain.n - 2]")
+    event_log: int = _f(1_000_000, "events integrator: the first this many contact switches "
+                        "are logged (variables event_time, event_contact, event_to, "
+                        "event_rate)", "integer >= 0", ge=0)
 
-    @field_validator("contacts_first", "threads", "parallel_min_beads", mode="before")
+    @field_validator("contacts_first", "threads", "parallel_min_beads", "event_log",
+                     mode="before")
     @classmethod
     def _integral(cls, value):
         return _as_integer(value)
@@ -842,7 +846,7 @@ UNITS: dict[str, dict[str, str]] = {
             "front_threshold": "1", "leading_threshold": "1", "window": "",
             "window_tolerance": "1", "flush_subnormals": "", "max_energy_error": "1",
             "threads": "1", "parallel_min_beads": "1", "record_maxima": "",
-            "sensors": "1"},
+            "sensors": "1", "event_log": "1"},
 }
 
 
@@ -948,6 +952,9 @@ def check_compatible(chain: Chain, run: Run, model: ChainModel | None = None) ->
             raise ConfigError(f"invalid run.sensors entry {j!r}: outside the chain; allowed: "
                               f"contact indices in [0, {chain.n - 2}]")
     model = chain.model() if model is None else model
+    why = INTEGRATORS[run.integrator].unsupported(model)
+    if why is not None:
+        raise ConfigError(f"invalid run.integrator = {run.integrator!r}: {why}")
     limit = min(2.0, stability_limit(run.integrator))
     try:
         omega = model.omega_max

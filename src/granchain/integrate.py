@@ -54,10 +54,11 @@ def simulate(chain: Chain | None = None, *, initial: tuple[Any, Any] | None = No
             initial state (u0 = [delta0, 0, ...], v0 = 0). A held bead 0 keeps u0[0].
         progress: show a progress bar (steps, simulated time, time left).
         **run_parameters: the fields of :class:`~granchain.config.Run`: ``t_end`` [s],
-            ``dt`` [s], ``integrator`` ("verlet", "rk4", "gear5"), ``snapshots`` [s],
+            ``dt`` [s], ``integrator`` ("verlet", "rk4", "gear5", "events"), ``snapshots`` [s],
             ``sample_every`` [s], ``record_contacts``, ``contacts_every`` [s],
             ``contacts_first``, ``front_threshold``, ``leading_threshold``, ``window``,
-            ``window_tolerance``, ``flush_subnormals``, ``max_energy_error``.
+            ``window_tolerance``, ``flush_subnormals``, ``max_energy_error``,
+            ``event_log`` (see :class:`~granchain.config.Run` for all).
 
     Example:
         >>> import granchain as gc
@@ -105,13 +106,14 @@ def beads_digest(beads) -> str:
 
 
 CHECKPOINT_FORMAT = "granchain-checkpoint"
-CHECKPOINT_VERSION = 11  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
+CHECKPOINT_VERSION = 12  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
 #                          4: Gear5 prediction in backward differences; 5: run id, kernel
 #                          digest and a SHA-256 of the contents; 6: a user's initial state;
 #                          7: sensors, wall force and maxima; 8: the work of a force
 #                          pulse, the energy error's scale; 9: a digest of the beads;
 #                          10: the dissipated energy (probe column 2, totals 2 and 3);
-#                          11: its trapezoid's end correction (totals 4 to 8)
+#                          11: its trapezoid's end correction (totals 4 to 8);
+#                          12: the events integrator's switch log
 
 
 def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
@@ -184,7 +186,7 @@ class Simulation:
         self.y = np.ascontiguousarray(self.spec.initial_state(self.model, u0, v0,
                                                               self.inv_mass, self.lo, dt))
         self.work = np.zeros((self.spec.kernel.WORK_ROWS, n))
-        self.integ = self.spec.kernel(float(dt))
+        self.integ = self.spec.kernel_for(dt, run)
         moving = int(max(steppers.last_nonzero(self.y) + 1, self.lo))
         steppers.prepare_now(self.integ, self.y, self.work, self.lo, moving,
                              run.flush_subnormals)
@@ -268,7 +270,8 @@ class Simulation:
 
     def _setup_schedule(self):
         run, dt = self.run, self.run.dt
-        self.integ = self.spec.kernel(float(dt))
+        if getattr(self, "integ", None) is None:  # (a fresh start made it for prepare)
+            self.integ = self.spec.kernel_for(dt, run)
         self.law = self.model.kernel_law()
         self.v_scale = self.spec.velocity_scale(dt)
         self.snap_set = set(_steps_of(run.snapshot_times, dt))
@@ -281,7 +284,7 @@ class Simulation:
         # compile (or load from numba's cache) before the clock for the run starts
         t0 = time.perf_counter()
         self.blocks = None  # serial: the parallel steps are not even compiled
-        if self.run.threads > 1:
+        if self.run.threads > 1 and not self.spec.serial_only:
             import numba
 
             count = min(self.run.threads, numba.config.NUMBA_NUM_THREADS)
@@ -308,6 +311,16 @@ class Simulation:
             self.run.window, self.active, start, n_steps, self.stride, samples, n_samples,
             self.v_scale, self.obs, self.run.flush_subnormals, self.blocks,
             self.window_threshold, probes, observe_first, velocities)
+
+    def event_log(self) -> tuple[np.ndarray, int]:
+        """(the logged switches [k, 4], the number of switches so far): an events run's
+        log (time [s], contact, branch switched to, overlap rate [m/s]); (empty, 0) for
+        the fixed-step integrators."""
+        log = getattr(self.integ, "log", None)
+        if log is None:
+            return np.zeros((0, 4)), 0
+        total = int(self.work[-1, 0])
+        return log[:min(total, log.shape[0])].copy(), total
 
     def _probes(self):
         """The probes the kernels fill, or None when there is nothing to record (no
@@ -429,6 +442,9 @@ class Simulation:
             "granchain_version": __version__,
             "kernel_digest": KERNEL_DIGEST,
         }
+        log, switches = self.event_log()
+        if getattr(self.integ, "log", None) is not None:
+            diagnostics["contact_switches"] = switches
         snaps = (np.array(self.snap_t), np.array(self.snap_u).reshape(-1, n),
                  np.array(self.snap_v).reshape(-1, n))
         contact_map = None
@@ -441,7 +457,9 @@ class Simulation:
                              diagnostics=diagnostics, model=self.model,
                              initial=self.initial,
                              probes=(self.sensors, self.probes.values[:self.n_samples],
-                                     self.probes.maxima))
+                                     self.probes.maxima),
+                             event_log=log if getattr(self.integ, "log", None) is not None
+                             else None)
         data.attrs["granchain_run_id"] = self.run_id
         return Result(data)
 
@@ -506,6 +524,7 @@ class Simulation:
             "probe_values": self.probes.values[:self.n_samples],
             "maxima": self.probes.maxima,
             "totals": self.probes.totals,
+            "event_log": self.event_log()[0],
         }
         arrays["sha256"] = np.frombuffer(checkpoint_digest(arrays).encode(), dtype=np.uint8)
 
@@ -573,7 +592,11 @@ class Simulation:
         self.run_id = meta["run_id"]
         self._own_checkpoints = {str(path.resolve())}
         self.checkpoint_error = None
+        self.integ = None
         self._setup_schedule()
+        log = getattr(self.integ, "log", None)
+        if log is not None:
+            log[:arrays["event_log"].shape[0]] = arrays["event_log"]
         with compile_lock():
             self._compile()
         return self
@@ -584,7 +607,7 @@ CHECKPOINT_ARRAYS = {"meta": np.uint8, "sha256": np.uint8, "y": np.float64,
                      "snap_t": np.float64, "snap_u": np.float64, "snap_v": np.float64,
                      "contact_t": np.float64, "contacts": np.int8, "u_initial": np.float64,
                      "v_initial": np.float64, "probe_values": np.float64,
-                     "maxima": np.float64, "totals": np.float64}
+                     "maxima": np.float64, "totals": np.float64, "event_log": np.float64}
 CHECKPOINT_META = {"format": str, "format_version": int, "granchain_version": str,
                    "kernel_digest": str, "run_id": str, "config": dict, "step": int,
                    "active": int, "n_samples": int, "window_threshold": float,
@@ -713,12 +736,22 @@ def _check_checkpoint_state(path, meta, arrays, sim: Simulation) -> None:
     shapes.update(u_initial=initial, v_initial=initial,
                   probe_values=(n_samples, steppers.PROBE_COLUMNS + len(run.sensors)),
                   maxima=(2, n if run.record_maxima else 0), totals=(steppers.TOTALS,))
+    log = getattr(sim.spec.kernel_for(run.dt, run.model_copy(update={"event_log": 0})),
+                  "log", None)
+    if log is None:
+        shapes["event_log"] = (0, 4)
+    else:
+        work = arrays["work"]
+        switches = work[-1, 0] if work.shape == shapes["work"] else 0.0
+        need(bool(np.isfinite(switches)) and switches >= 0 and switches == int(switches),
+             "the switch count is not a count")
+        shapes["event_log"] = (min(int(switches), run.event_log), 4)
     for name, shape in shapes.items():
         need(arrays[name].shape == shape,
              f"{name} has shape {arrays[name].shape}, expected {shape}")
     # (samples may hold NaN: a front centroid with no front; their times are checked below)
     for name in ("y", "work", "obs", "snap_t", "snap_u", "snap_v", "contact_t", "u_initial",
-                 "v_initial", "probe_values", "maxima", "totals"):
+                 "v_initial", "probe_values", "maxima", "totals", "event_log"):
         need(np.isfinite(arrays[name]).all(), f"{name} holds non-finite values")
     need(np.array_equal(arrays["snap_t"], np.array(snap_steps, dtype=np.float64) * run.dt),
          "snapshot times disagree with the configuration")

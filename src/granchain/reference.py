@@ -101,3 +101,105 @@ def observe(law, u, v, mass, lo, front_threshold, leading_threshold, e0):
                   "front_width": right - left + 1, "leading_index": int(leading),
                   "front_centroid": float(np.sum(idx * v[idx]) / np.sum(v[idx])),
                   "front_energy": front_energy}
+
+
+def _first_switch(b, z_a, z_b, s_a, s_b, j, sign, n, xtol):
+    """The first time in (s_a, s_b] where contact j's signed overlap (sign x overlap)
+    falls below zero, or None: z' = b z, z_a and z_b the states at s_a and s_b."""
+    from scipy.linalg import expm
+    from scipy.optimize import brentq
+
+    def signed(s, row):  # row 0: the overlap, n: its rate
+        zz = expm(b * (s - s_a)) @ z_a
+        return sign * (zz[row + j] - zz[row + j + 1])
+
+    def solve(row, lo, hi):
+        return brentq(signed, lo, hi, args=(row,), xtol=xtol, rtol=1e-15)
+
+    g_a, g_b = (sign * (zz[j] - zz[j + 1]) for zz in (z_a, z_b))
+    r_a, r_b = (sign * (zz[n + j] - zz[n + j + 1]) for zz in (z_a, z_b))
+    if g_b < 0.0 <= g_a:
+        # rising first (as just after a switch): the root is after its maximum
+        left = solve(n, s_a, s_b) if r_a > 0.0 else s_a
+        return solve(0, left, s_b)
+    width = s_b - s_a
+    # a minimum inside that the tangents at the ends (below a convex minimum) do not
+    # keep above zero
+    if r_a < 0.0 < r_b and min(g_a + r_a * width, g_b - r_b * width) < 0.0:
+        s_min = solve(n, s_a, s_b)
+        if signed(s_min, 0) < 0.0:
+            return solve(0, s_a, s_min)
+    return None
+
+
+def exact_bilinear_chain(stiffness, masses, u0, v0, t_end, *, traction_ratio=0.0, lo=0,
+                         grid=None):
+    """The exact motion of a chain of bilinear contacts (the events integrator's oracle).
+
+    ``stiffness`` [N/m]: k of each of the n - 1 contacts (contact j joins beads j and
+    j + 1; F = k delta compressed, r k delta stretched); beads below ``lo`` are held.
+    Between switches the motion is linear, z' = B z with z = (u, v, 1), taken exactly,
+    z(t) = expm(B t) z(0); a switch is a root of an overlap, bracketed on a grid of
+    ``grid`` [s] (default: 1/20 of the fastest period), where a sign change or an
+    extremum that crosses zero (two roots in one interval: a graze) is refined by
+    brentq. Assumed: an overlap has at most one extremum in a grid interval, convex
+    there (the grid is fine against every frequency). Returns (u, v, events), events a
+    list of (time [s], contact, +1 closed or -1 opened).
+    """
+    from scipy.linalg import expm
+
+    k = np.asarray(stiffness, dtype=float)
+    m = np.asarray(masses, dtype=float)
+    n = m.size
+    r = float(traction_ratio)
+    u = np.array(u0, dtype=float)
+    v = np.array(v0, dtype=float)
+    v[:lo] = 0.0
+    stretched = (u[:-1] - u[1:]) < 0.0
+    if grid is None:
+        grid = 0.05 * 2 * np.pi / (2.0 * np.sqrt(k.max() / m.min()))
+
+    def generator(stretched):
+        kk = k * np.where(stretched, r, 1.0)
+        a = np.zeros((n, n))
+        for j in range(n - 1):
+            for i, sign in ((j, -1.0), (j + 1, 1.0)):
+                a[i, j] += sign * kk[j] / m[i]
+                a[i, j + 1] -= sign * kk[j] / m[i]
+        a[:lo] = 0.0
+        b = np.zeros((2 * n + 1, 2 * n + 1))
+        b[:n, n:2 * n] = np.eye(n)
+        b[n:2 * n, :n] = a
+        return b
+
+    events = []
+    t = 0.0
+    z = np.concatenate((u, v, [1.0]))
+    while t < t_end:
+        b = generator(stretched)
+        step = expm(b * grid)
+        sign = np.where(stretched, -1.0, 1.0)
+        found = None
+        z_a, s_a = z, 0.0
+        while found is None and t + s_a < t_end:
+            s_b = min(s_a + grid, t_end - t)
+            z_b = step @ z_a if s_b - s_a == grid else expm(b * (s_b - s_a)) @ z_a
+            for j in range(max(lo - 1, 0), n - 1):
+                root = _first_switch(b, z_a, z_b, s_a, s_b, j, sign[j], n,
+                                     1e-15 * max(t, grid))
+                if root is not None and root <= 1e-12 * grid:
+                    root = None  # the switch that started this piece (rounding)
+                if root is not None and (found is None or root < found[0]):
+                    found = (root, j)
+            if found is None:
+                z_a, s_a = z_b, s_b
+        if found is None:
+            z = z_a
+            break
+        s, j = found
+        z = expm(b * (s - s_a)) @ z_a
+        t += s
+        stretched = stretched.copy()
+        stretched[j] = not stretched[j]
+        events.append((t, j, -1 if stretched[j] else 1))
+    return z[:n], z[n:2 * n], events

@@ -27,7 +27,8 @@ ENGINE = "h5netcdf"
 
 
 def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, status,
-                  message, diagnostics, model=None, initial=None, probes=None) -> xr.Dataset:
+                  message, diagnostics, model=None, initial=None, probes=None,
+                  event_log=None) -> xr.Dataset:
     """The dataset of a run. ``model``: the :class:`~granchain.model.ChainModel` (default:
     the chain's), whose per-bead masses and radii are stored; ``initial``: a user's
     (u0, v0) at t = 0, stored so that the run can be rerun from its file; ``probes``:
@@ -91,6 +92,18 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
             data_vars["contact_force"] = (("t", "sensor"), values[:, PROBE_COLUMNS:].copy(), {
                 "long_name": "force of the sensor's contact (static load included; "
                              "positive: compression)", "units": "N"})
+    if event_log is not None:
+        coords_extra["event"] = ("event", np.arange(event_log.shape[0]), {
+            "long_name": "contact switch, in the order of time", "units": "1"})
+        data_vars["event_time"] = ("event", event_log[:, 0].copy(), {
+            "long_name": "time of the contact switch (located in the step)", "units": "s"})
+        data_vars["event_contact"] = ("event", event_log[:, 1].astype(np.int64), {
+            "long_name": "contact j that switched, between beads j and j+1", "units": "1"})
+        data_vars["event_to"] = ("event", event_log[:, 2].astype(np.int8), {
+            "long_name": "branch switched to: 1 closed (compressed), -1 open (stretched)",
+            "units": "1"})
+        data_vars["event_rate"] = ("event", event_log[:, 3].copy(), {
+            "long_name": "rate of change of the overlap at the switch", "units": "m s-1"})
     if model.dissipative and "energy_error" in data_vars:
         name, attrs = data_vars["energy_error"][0], dict(data_vars["energy_error"][2])
         attrs["long_name"] = ("|E + D - E(0) - W| / E(0): kinetic and elastic energy E plus "
@@ -156,7 +169,7 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
 #: units of the diagnostics (diag_* attributes)
 DIAGNOSTIC_UNITS = {"steps": "1", "compile_s": "s", "run_s": "s", "wall_time_s": "s",
                     "bead_steps": "1", "window_threshold_m": "m", "dt_stability_limit": "s",
-                    "granchain_version": "", "kernel_digest": ""}
+                    "granchain_version": "", "kernel_digest": "", "contact_switches": "1"}
 
 
 def _attr(value):

@@ -1,8 +1,8 @@
 """The one loop of granchain: fixed steps of any integrator, observed on the fly.
 
-The integrators live in their own modules (:mod:`.verlet`, :mod:`.rk4`, :mod:`.gear5`),
-each a NamedTuple type that selects its compiled step through the protocol of
-:mod:`.stepping`. Adding one is a module there and a line in ``KERNELS`` below (and its
+The integrators live in their own modules (:mod:`.verlet`, :mod:`.rk4`, :mod:`.gear5`,
+:mod:`.events`), each a NamedTuple type that selects its compiled step through the
+protocol of :mod:`.stepping`. Adding one is a module there and a line in ``KERNELS`` below (and its
 Python side in :mod:`granchain.integrators`).
 """
 
@@ -12,6 +12,7 @@ import numpy as np
 from numba import njit
 from numba.extending import overload
 
+from .events import EventTaylor
 from .fpenv import enter_flush_to_zero, leave_flush_to_zero
 from .gear5 import (  # noqa: F401  (re-exported: tests and analysis use them)
     GEAR5_CORRECTOR,
@@ -41,7 +42,7 @@ from .stepping import positions, prepare, reach, step, step_parallel, velocity
 from .verlet import Verlet, verlet_velocity  # noqa: F401
 
 #: every integrator kernel type
-KERNELS = (Verlet, RK4, Gear5)
+KERNELS = (Verlet, RK4, Gear5, EventTaylor)
 STATE_ROWS = {k: k.STATE_ROWS for k in KERNELS}
 WORK_ROWS = {k: k.WORK_ROWS for k in KERNELS}
 
@@ -326,7 +327,7 @@ def step_parallel_now(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush
     step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep)
 
 
-__all__ = ["Verlet", "RK4", "Gear5", "KERNELS", "Blocks", "Probes", "PROBE_COLUMNS", "TOTALS",
-           "run_segment", "observe_now",
+__all__ = ["Verlet", "RK4", "Gear5", "EventTaylor", "KERNELS", "Blocks", "Probes",
+           "PROBE_COLUMNS", "TOTALS", "run_segment", "observe_now",
            "extend_active", "last_nonzero", "velocities_now", "positions_now", "prepare_now",
            "step_now", "step_parallel_now", "STATE_ROWS", "WORK_ROWS", "N_FIELDS"]

@@ -8,11 +8,12 @@ Each is one module here (its Python side: stability, initial state) and one in
 from __future__ import annotations
 
 from .base import Integrator
+from .events import EventTaylor
 from .gear5 import Gear5
 from .rk4 import RK4
 from .verlet import Verlet
 
-_REGISTERED: tuple[type[Integrator], ...] = (Verlet, RK4, Gear5)
+_REGISTERED: tuple[type[Integrator], ...] = (Verlet, RK4, Gear5, EventTaylor)
 
 #: name -> integrator
 INTEGRATORS: dict[str, Integrator] = {cls.name: cls() for cls in _REGISTERED}

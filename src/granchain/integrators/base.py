@@ -48,6 +48,16 @@ class Integrator:
     kernel: ClassVar[type]  # the NamedTuple selecting the compiled step
     #: rough cost of a bead-step relative to Verlet's (to start long runs first)
     relative_cost: ClassVar[float] = 1.0
+    #: its step is not split into blocks on several threads (run.threads is ignored)
+    serial_only: ClassVar[bool] = False
+
+    def kernel_for(self, dt: float, run):
+        """The compiled step's descriptor for a run of time step ``dt`` [s]."""
+        return self.kernel(float(dt))
+
+    def unsupported(self, model) -> str | None:
+        """Why this integrator cannot run ``model`` (a ChainModel), or None."""
+        return None
 
     @property
     def stability(self) -> float:
