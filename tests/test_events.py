@@ -283,3 +283,19 @@ def test_laws_it_cannot_run_are_refused_in_one_line(changes):
         gc.simulate(chain, dt=1e-7, t_end=1e-5, integrator="events")
     assert "\n" not in str(err.value)
 
+
+# -- the chaos behind the front
+
+def test_lyapunov_exponent_is_zero_for_the_harmonic_chain_and_positive_without_tension():
+    from granchain.chaos import lyapunov_exponent
+
+    window = dict(t_start=1.5e-3, t_end=2.7e-3, interval=1e-4, blocks=4)
+    harmonic = lyapunov_exponent(gc.Chain(n=300, traction_ratio=1.0), **window)
+    no_tension = lyapunov_exponent(gc.Chain(n=300), **window)
+    # a linear chain separates its trajectories no faster than linearly in time
+    assert abs(harmonic.exponent) < 0.02
+    assert no_tension.exponent > 0.05
+    assert no_tension.exponent > 3 * (no_tension.stat + no_tension.sys)
+    assert len(no_tension.stretches) == 12
+    # an error of float64's rounding takes longer to grow the slower the chain separates
+    assert no_tension.predictability_time() > 0
