@@ -7,7 +7,7 @@ import sys
 from granchain import figures
 
 KEYS = ("sound_speed", "front_speed", "alpha", "beta", "v_f", "energy_error",
-        "secondary_peaks", "integrator_study", "robustness")
+        "secondary_peaks", "events_peaks", "integrator_study", "robustness")
 
 
 def test_reproduce_quick_writes_every_figure_the_summary_and_the_report(tmp_path):
@@ -53,6 +53,14 @@ def test_reproduce_quick_writes_every_figure_the_summary_and_the_report(tmp_path
     assert all(c["reason"] for c in peaks["checked"] if not c["counted"])
     assert len(peaks["checked"]) > len(counted)
     assert peaks["paper_claim"]["paper_quote"] in html.replace("&#x27;", "'")
+    # with every switch located: at least the fixed-step count, energy at order ~8, and
+    # a positive Lyapunov exponent beyond its uncertainty
+    events = summary["events_peaks"]
+    assert events["counted"] >= peaks["ours"]["agreed_from_front"]
+    assert events["energy_orders"] and min(events["energy_orders"]) > 7
+    lyap = events["lyapunov"]
+    assert lyap["exponent"] > 2 * lyap["stat"] + lyap["sys"] > 0
+    assert "every contact switch located" in html
     # a second run reuses every finished simulation
     p2 = subprocess.run([sys.executable, "-m", "granchain.cli", "reproduce", "--out", str(out),
                          "--quick"], capture_output=True, text=True, timeout=600)

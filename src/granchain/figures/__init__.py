@@ -17,8 +17,9 @@ from . import (
                fig_integrator_study,
                fig_integrators,
                fig_peaks_dt,
+               fig_peaks_events,
 )
 
 FIGURES = (fig1_displacements, fig2_velocities, fig3_traction, fig4_amplitude, fig5_width,
            fig6_collapse, fig7_contacts, fig_front_energy, fig_first_beads, fig_integrators,
-           fig_integrator_study, fig_peaks_dt)
+           fig_integrator_study, fig_peaks_dt, fig_peaks_events)

@@ -67,9 +67,13 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
         run_sweep(spec, store, workers=workers, force=True, progress=False,
                   log=lambda m: log(f"  {m}"))
     robustness = open_sweep(store)
+    lyapunov = None
+    if plan.event_dts:
+        log("Lyapunov exponent behind the front (events integrator)")
+        lyapunov = lyapunov_of(plan, out / "data" / "lyapunov.json")
     t_sim = time.perf_counter() - t0
     log("analysis")
-    s, notes = summary.compute(plan, ran["results"], robustness)
+    s, notes = summary.compute(plan, ran["results"], robustness, lyapunov)
     s["version"] = __version__
     s["created"] = datetime.now(UTC).isoformat(timespec="seconds")
     s["notes"] = notes
@@ -90,6 +94,33 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
     report.write(out, s, notes, made, timing)
     log(f"wrote {out / 'report.html'} and {out / 'summary.json'} ({total:.1f} s)")
     return s
+
+
+def lyapunov_of(plan: Plan, path: Path):
+    """The main chain's Lyapunov exponent (:func:`granchain.chaos.lyapunov_exponent`),
+    from ``path`` when it holds this very computation (same parameters and kernels),
+    else computed and written there."""
+    from .._kernels import KERNEL_DIGEST
+    from ..chaos import LyapunovEstimate, lyapunov_exponent
+    from ..config import Chain
+    from ..files import atomic_write
+
+    key = {"n": plan.n, "t_start": plan.lyapunov_start, "t_end": plan.t_end,
+           "interval": plan.lyapunov_interval, "kernel_digest": KERNEL_DIGEST}
+    try:
+        stored = json.loads(path.read_text())
+        if stored.get("key") == key:
+            fields = {name: (int(value) if name in ("blocks", "transient") else float(value))
+                      for name, value in stored["estimate"].items() if name != "stretches"}
+            fields["stretches"] = tuple(float(x) for x in stored["estimate"]["stretches"])
+            return LyapunovEstimate(**fields)
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        pass  # absent, or not this computation: computed again
+    estimate = lyapunov_exponent(Chain(n=plan.n), t_start=plan.lyapunov_start,
+                                 t_end=plan.t_end, interval=plan.lyapunov_interval)
+    text = json.dumps({"key": key, "estimate": estimate.as_dict()})
+    atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+    return estimate
 
 
 def _earlier_plans_store(store: Path, spec) -> bool:

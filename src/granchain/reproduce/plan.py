@@ -47,6 +47,11 @@ class Plan:
     contacts_until: float
     first_beads_until: float
     width_thresholds: tuple = (1e-1, 1e-2, 1e-3, 1e-4)
+    #: the events integrator's steps [s]: peaks counted between the two finest (a decade)
+    event_dts: tuple = (4e-6, 2e-6, 1e-6, 1e-7)
+    #: the Lyapunov exponent's window start and renormalisation interval [s]
+    lyapunov_start: float = 4e-3
+    lyapunov_interval: float = 2e-4
     runs: list[RunSpec] = field(default_factory=list)
 
     def by_name(self) -> dict[str, RunSpec]:
@@ -76,6 +81,8 @@ def build(quick: bool) -> Plan:
         study_t_end=2e-4 if quick else 1e-3,
         contacts_until=2.5e-3 * scale,
         first_beads_until=9e-5,
+        lyapunov_start=(1.2e-3 if quick else 4e-3),
+        lyapunov_interval=(1e-4 if quick else 2e-4),
     )
     # width-threshold study: log-spaced snapshots over the fit window
     width_times = tuple(float(t) for t in np.geomspace(t_end / 14, t_end, 30))
@@ -108,6 +115,12 @@ def build(quick: bool) -> Plan:
                 continue
             runs.append(RunSpec(f"peaks_dt{d:g}", chain, dict(base_run, dt=d),
                                 "secondary peaks resolved against dt"))
+    events_snaps = sorted({round(float(t), 12) for t in p.peak_times + (t_end,)})
+    for edt in p.event_dts:
+        runs.append(RunSpec(events_run_name(edt), chain,
+                            dict(t_end=t_end, dt=edt, integrator="events",
+                                 snapshots=events_snaps, sample_every=2e-5),
+                            "secondary peaks with every contact switch located"))
     for r in (0.0, 1.0):
         for integ in ("verlet", "rk4", "gear5"):
             for sdt in p.study_dts:
@@ -178,6 +191,10 @@ def paper_plan() -> Plan:
 
 def quick_plan() -> Plan:
     return build(quick=True)
+
+
+def events_run_name(dt: float) -> str:
+    return f"events_dt{dt:g}"
 
 
 def peaks_run_name(plan: Plan, dt: float) -> str:

@@ -138,6 +138,47 @@ def peaks_table(s: dict) -> str:
             "open.</p>")
 
 
+def events_table(s: dict) -> str:
+    e = s.get("events_peaks")
+    if not e:
+        return ""
+    rows = [_row(["dt [s]", "compared with [s]", "max |dE|/E", "switches",
+                  "switches shared", "shared until [ms]", "peaks counted", "run [s]"], "th")]
+    for r in sorted(e["by_dt"], key=lambda r: -r["dt_s"]):
+        until = r["switches_agree_until_s"]
+        rows.append(_row([f"{r['dt_s']:g}", f"{r['compared_with_dt_s']:g}",
+                          f"{r['energy_error']:.2e}", r["switches"], r["switches_shared"],
+                          "all" if until == float("inf") else f"{until * 1e3:.3f}",
+                          r["agreed_from_front"], f"{r['run_s']:.2f}"]))
+    res = [_row(["peak", "bead", "x [m]", "amplitude [m/s]", "width [beads]", "speed [m/s]"],
+                "th")]
+    for k, p in enumerate(e["resolved"], start=1):
+        res.append(_row([k, p["bead"], f"{p['position_m']:.3f}",
+                         f"{p['amplitude_m_per_s']:.4f}", p["width_beads"],
+                         _fmt(p["speed_m_per_s"], 4)]))
+    orders = ", ".join(f"{o:.2f}" for o in e["energy_orders"])
+    lyap = e.get("lyapunov")
+    chaos = ""
+    if lyap:
+        chaos = (f"<p>Largest Lyapunov exponent behind the front over "
+                 f"[{lyap['t_start']:g}, {lyap['t_end']:g}] s: {lyap['exponent']:.3f} "
+                 f"+- {lyap['stat']:.3f} (stat: standard error of {lyap['blocks']} block means) +- "
+                 f"{lyap['sys']:.3f} (sys: initial distance x100, interval x2) omega, "
+                 f"omega = sqrt(k/m) = {lyap['omega']:.5g} rad/s; "
+                 f"{lyap['first_half']:.3f} and {lyap['second_half']:.3f} over the two "
+                 f"halves of the window. Two trajectories "
+                 f"{lyap['separation']:g} delta0 apart, renormalised every "
+                 f"{lyap['interval']:g} s (distance ||(du, dv/omega)|| over all beads). "
+                 f"At this rate an error of 2^-52 delta0 reaches the smallest counted "
+                 f"peak's amplitude in {lyap['rounding_to_peak_amplitude_s'] * 1e3:.2f} "
+                 f"ms.</p>")
+    return ("<p>" + html.escape(e["definition"]) + f". Energy error orders between "
+            f"successive dt: {orders} (design order 8; errors below 1e-13 are rounding "
+            "and left out).</p><table>" + "".join(rows) + "</table>"
+            "<p>Peaks counted between the two finest dt, at the final time:</p><table>"
+            + "".join(res) + "</table>" + chaos)
+
+
 def write(out: Path, summary: dict, notes: list[str], figures: list[tuple[str, str, Path]],
           timing: dict) -> Path:
     parts = ["<!doctype html><html><head><meta charset='utf-8'>",
@@ -174,6 +215,8 @@ def write(out: Path, summary: dict, notes: list[str], figures: list[tuple[str, s
               f"{html.escape(summary['integrator_study']['order_definition'])}.</p>",
               study_table(summary),
               "<h2>Secondary peaks against dt</h2>", peaks_table(summary),
+              "<h2>Secondary peaks with every contact switch located</h2>",
+              events_table(summary),
               "<h2>Width exponent against the front threshold</h2>",
               f"<p>{html.escape(summary['beta']['by_threshold_definition'])}.</p><table>",
               _row(["threshold (fraction of A)", "beta", "shift from the run's threshold",

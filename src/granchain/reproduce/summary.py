@@ -12,7 +12,7 @@ import numpy as np
 from scipy.stats import linregress
 
 from .. import analysis as an
-from .plan import PAPER_K, Plan, _name_k, peaks_run_name
+from .plan import PAPER_K, Plan, _name_k, events_run_name, peaks_run_name
 
 PAPER = {
     "sound_speed": {1e8: 3170.47, 1e7: 1002.59, 1e6: 317.05},
@@ -123,8 +123,10 @@ def _analysis_choices(plan: Plan, results: dict, key: str, central: float, by_th
     return choices
 
 
-def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]]:
-    """``robustness``: the sweep store (xarray Dataset) of :func:`plan.robustness_sweep`."""
+def compute(plan: Plan, results: dict, robustness=None,
+            lyapunov=None) -> tuple[dict, list[str]]:
+    """``robustness``: the sweep store (xarray Dataset) of :func:`plan.robustness_sweep`;
+    ``lyapunov``: the :class:`granchain.chaos.LyapunovEstimate` of the main chain."""
     main = results["main"]
     chain = main.chain
     notes: list[str] = []
@@ -235,6 +237,10 @@ def compute(plan: Plan, results: dict, robustness=None) -> tuple[dict, list[str]
     s["secondary_peaks"], peak_note = secondary_peaks(results, plan)
     if peak_note:
         notes.append(peak_note)
+    if plan.event_dts:
+        s["events_peaks"], events_note = events_peaks(
+            results, plan, lyapunov, s["secondary_peaks"]["ours"]["agreed_from_front"])
+        notes.append(events_note)
 
     # integrator study: max energy error against dt, and the measured order
     study = {}
@@ -361,6 +367,116 @@ def secondary_peaks(results: dict, plan: Plan) -> tuple[dict, str | None]:
             "of delta0 grows by 1e5 to 1e6 within 1.5 ms in this chain "
             "(tests/test_physics.py), so that region is sensitive to every rounding: the "
             "'numerical noise' of the paper.")
+    return out, note
+
+
+EVENTS_DEFINITION = (
+    "the events integrator (every contact switch located; order 8) at each dt against "
+    "its finest dt; counted: the peak and every peak between it and the front have a "
+    "peak at the same bead within {tol} and amplitude within {amp:.0%} in the other run; "
+    "the headline count is between two dt a decade apart")
+
+
+def _leading_agreement(a, b) -> tuple[int, float]:
+    """How many leading switches two runs' logs share (the same contact, the same way),
+    and the time [s] of the first they do not (inf: none differs)."""
+    n = min(a.event_time.size, b.event_time.size)
+    same = ((a.event_contact.values[:n] == b.event_contact.values[:n])
+            & (a.event_to.values[:n] == b.event_to.values[:n]))
+    k = int(np.argmin(same)) if n and not same.all() else n
+    t = float(a.event_time.values[k]) if k < a.event_time.size else math.inf
+    return k, t
+
+
+def events_peaks(results: dict, plan: Plan, lyapunov=None,
+                 fixed_step_count: int | None = None) -> tuple[dict, str]:
+    """The secondary peaks with every contact switch located (the events integrator),
+    counted between its dt, against the fixed-step gear5 run (which counts
+    ``fixed_step_count`` between dt and dt/2), with the chaos that bounds them (the
+    Lyapunov exponent, when given)."""
+    dts = sorted(plan.event_dts)
+    finest = dts[0]
+    decade = next((d for d in dts if abs(d / finest - 10) < 1e-9), dts[1])
+    runs = {d: results[events_run_name(d)] for d in dts}
+    peaks_at = {d: _peaks(r)[1] for d, r in runs.items()}
+    rows = []
+    for d in dts:
+        other = decade if d == finest else finest
+        checks = an.check_peaks(peaks_at[d], peaks_at[other])
+        agreed = [c.peak for c in checks if c.agreed]
+        shared, t_split = _leading_agreement(runs[d].data, runs[other].data)
+        rows.append({"dt_s": d, "compared_with_dt_s": other, "raw": len(peaks_at[d]),
+                     "agreed_from_front": _consecutive(agreed, peaks_at[d]),
+                     "energy_error": float(runs[d].data.energy_error.max()),
+                     "switches": int(runs[d].diagnostics["contact_switches"]),
+                     "switches_shared": shared, "switches_agree_until_s": t_split,
+                     "run_s": float(runs[d].diagnostics["run_s"])})
+    counted = next(r for r in rows if r["dt_s"] == finest)["agreed_from_front"]
+    peaks = peaks_at[finest]
+    _, gear = _peaks(results["main"])
+    with_gear5 = _consecutive(an.matching_peaks(peaks, gear), peaks)
+    tracks = [(t, _peaks(runs[finest], t)[1]) for t in plan.peak_times]
+    speeds = an.peaks.peak_speeds([(t, p[:counted]) for t, p in tracks]) if counted else []
+    errors = [r["energy_error"] for r in rows]
+    orders = [float(math.log(errors[i + 1] / errors[i]) / math.log(dts[i + 1] / dts[i]))
+              for i in range(len(dts) - 1) if min(errors[i], errors[i + 1]) > 1e-13]
+    out = {
+        "definition": EVENTS_DEFINITION.format(tol=an.peaks.POSITION_TOL,
+                                               amp=an.peaks.AMPLITUDE_TOL),
+        "counted": counted, "compared_dt_s": [finest, decade],
+        "agreed_with_gear5_from_front": with_gear5, "gear5_dt_s": plan.dt,
+        "fixed_step_counted": fixed_step_count,
+        "paper": PAPER["secondary_peaks"], "time_s": plan.t_end, "by_dt": rows,
+        "energy_orders": orders,
+        "resolved": [{"bead": p.index, "position_m": p.position, "amplitude_m_per_s":
+                      p.amplitude, "width_beads": p.width,
+                      "speed_m_per_s": speeds[i] if i < len(speeds) else None}
+                     for i, p in enumerate(peaks[:counted])],
+        "next": [{"bead": p.index, "amplitude_m_per_s": p.amplitude}
+                 for p in peaks[counted:counted + PEAKS_SHOWN_BEYOND]],
+    }
+    omega = math.sqrt(results["main"].chain.stiffness / results["main"].chain.mass)
+    lyap_text = ""
+    if lyapunov is not None:
+        smallest = min((p.amplitude for p in peaks[:counted]), default=1.0)
+        amplitude = smallest / (omega * results["main"].chain.delta0)  # in delta0
+        t_reach = lyapunov.predictability_time(amplitude=amplitude)
+        out["lyapunov"] = {**lyapunov.as_dict(), "unit": "omega = sqrt(k/m)",
+                           "rounding_to_peak_amplitude_s": t_reach,
+                           "peak_amplitude_delta0": amplitude}
+        lyap_text = (
+            f" The region behind them is chaotic: its largest Lyapunov exponent over "
+            f"[{lyapunov.t_start:g}, {lyapunov.t_end:g}] s is {lyapunov.exponent:.3f} "
+            f"+- {lyapunov.stat:.3f} (stat) +- {lyapunov.sys:.3f} (sys) omega "
+            f"({lyapunov.first_half:.3f} and {lyapunov.second_half:.3f} in its two halves), "
+            f"so at this rate an error at float64's rounding (2^-52 delta0) grows to the "
+            f"smallest counted peak's amplitude ({amplitude:.2g} delta0 in displacement, "
+            f"v/omega) in {t_reach * 1e3:.2f} ms ({t_reach * omega:.0f}/omega), against a "
+            f"run of {plan.t_end * 1e3:g} ms.")
+        if counted < len(peaks):
+            lyap_text += (
+                " What the paper called numerical noise is this chaos amplifying every "
+                "error, its integrator's truncation at the kinks first and rounding after "
+                "it: the peaks behind the counted ones differ between two runs whose energy "
+                "errors are at rounding, and no float64 computation resolves them.")
+        else:
+            lyap_text += " Every peak this run shows agrees: the chaos has not reached them."
+    fine_row = next(r for r in rows if r["dt_s"] == finest)
+    decade_row = next(r for r in rows if r["dt_s"] == decade)
+    if fine_row["switches_agree_until_s"] == math.inf:
+        logs = (f"The two runs' switch logs are the same switch for switch "
+                f"({fine_row['switches']} switches).")
+    else:
+        logs = (f"The two runs' switch logs are the same switch for switch for the first "
+                f"{fine_row['switches_shared']} switches, to t = "
+                f"{fine_row['switches_agree_until_s'] * 1e3:.2f} ms; the totals then differ "
+                f"({fine_row['switches']} and {decade_row['switches']}).")
+    note = (f"secondary peaks with every contact switch located: {counted} peaks agree "
+            f"from the front between dt = {finest:g} s and {decade:g} s (energy errors "
+            f"{fine_row['energy_error']:.1e} and {decade_row['energy_error']:.1e}; "
+            f"fixed-step gear5 at {plan.dt:g} s counts {fixed_step_count} against dt/2), "
+            f"and {with_gear5} of them agree with gear5 at dt = {plan.dt:g} s. "
+            f"{logs}{lyap_text}")
     return out, note
 
 
