@@ -629,11 +629,55 @@ def case_energy_balance_order(quick: bool) -> Case:
                         ("order 4", dts, errors[-1] * (np.array(dts) / dts[-1]) ** 4, "--")])
 
 
+def case_events_exact(quick: bool) -> Case:
+    """The events integrator converges at order 8 to the exact motion of a short
+    no-tension chain, switch for switch."""
+    from .config import Chain
+    from .reference import exact_bilinear_chain
+
+    n, t_end = 10, 2e-4  # omega t_end ~ 20: a dozen switches
+    c = Chain(n=n)
+    u0 = np.zeros(n)
+    u0[0] = c.delta0
+    u_exact, v_exact, events = exact_bilinear_chain(np.full(n - 1, c.stiffness),
+                                                    np.full(n, c.mass), u0, np.zeros(n),
+                                                    t_end, lo=1)
+    dts = [4e-6, 2e-6] if quick else [4e-6, 2e-6, 1e-6]
+    errors, same = [], True
+    for dt in dts:
+        _, res = _simulate({"chain": {"n": n}, "run": {"t_end": t_end, "dt": dt,
+                                                       "integrator": "events",
+                                                       "sample_every": 2e-5,
+                                                       "snapshots": [t_end]}})
+        d = res.data
+        errors.append(float(np.abs(d.u.values[-1] - u_exact).max() / c.delta0))
+        same &= [(int(j), int(to)) for j, to in zip(d.event_contact.values,
+                                                    d.event_to.values, strict=True)] \
+            == [(j, to) for _, j, to in events]
+    order = float(np.polyfit(np.log(dts), np.log(errors), 1)[0])
+    return Case("events_exact", "Contact events located: order 8 against the exact motion",
+                f"observed order of max |u_i - u_i,exact| / delta0 at t = {t_end:g} s over "
+                f"dt = {', '.join(f'{dt:g}' for dt in dts)} s (events integrator; {n} beads "
+                "of the paper's no-tension chain, bead 0 held displaced)",
+                "exact: matrix exponentials of the linear motion between switches, each "
+                "switch a root of the exact overlaps (reference.exact_bilinear_chain)",
+                8.0, order if same else math.inf, 0.8,
+                note=f"{len(events)} switches, the same contacts in the same order at "
+                     f"every dt: {same}; errors {', '.join(f'{x:.3g}' for x in errors)}. "
+                     "The fixed-step integrators converge at about order 2 on no-tension "
+                     "chains (the force's kinks at the switches; reproduce's integrator "
+                     "study)",
+                xlabel="$dt$ [s]", ylabel="max error / $\\delta_0$", log=True, logx=True,
+                curves=[("granchain", dts, errors, "o-"),
+                        ("order 8", dts, errors[-1] * (np.array(dts) / dts[-1]) ** 8, "--")])
+
+
 #: every case, in the order of the page
 CASES = (case_toda, case_harmonic_chain, case_no_tension_lammps, case_nesterenko,
          case_hertz_symmetry, case_dimer_band_edges, case_unequal_spheres, case_tapered,
          case_heavy_striker, case_disorder, case_dashpot_force, case_dashpot_overlap,
-         case_kuwabara_kono, case_kuwabara_kono_one_fifth, case_energy_balance_order)
+         case_kuwabara_kono, case_kuwabara_kono_one_fifth, case_energy_balance_order,
+         case_events_exact)
 
 
 def _figure_png(case: Case) -> bytes:
