@@ -208,20 +208,27 @@ def test_paper_chain_agrees_with_gear5_and_keeps_energy():
     # fixed-step gear5 converges to the events integrator's answer, at its order 2 on
     # this chain (the kinks at the switches)
     chain = gc.Chain(n=300)
-    events = gc.simulate(chain, dt=1e-6, snapshots=[1e-3], **PAPER)
+    probes = dict(sensors=[0, 50], record_maxima=True)
+    events = gc.simulate(chain, dt=1e-6, snapshots=[1e-3], **probes, **PAPER)
     assert events.status == "completed"
     assert float(np.abs(events.data.energy_error).max()) < 1e-11
     gaps = []
     for dt in (1e-8, 5e-9):
         gear = gc.simulate(chain, t_end=1e-3, dt=dt, integrator="gear5", snapshots=[1e-3],
-                           sample_every=2e-5)
+                           sample_every=2e-5, **probes)
         gaps.append(np.abs(events.data.u.values - gear.data.u.values).max())
     assert gaps[1] < gaps[0] / 3 and gaps[1] < 2e-6 * chain.delta0, gaps
+    # the sensors see the same forces (to gear5's error)
+    force = events.data.contact_force.values[:gear.data.t.size]
+    scale = float(np.abs(gear.data.contact_force).max())
+    assert np.abs(force - gear.data.contact_force.values).max() < 1e-4 * scale
     data = events.data
     assert events.diagnostics["contact_switches"] == data.event_time.size > 100
     assert (np.diff(data.event_time.values) >= 0).all()
     assert set(np.unique(data.event_to.values)) <= {-1, 1}
     assert data.event_time.attrs["units"] == "s"
+    assert dict(events.overview())["contact switches"].startswith(
+        f"{data.event_time.size} located")
 
 
 def test_energy_error_converges_at_order_8_on_the_paper_chain():

@@ -309,6 +309,9 @@ class Result:
         ]
         if "dissipated" in d:
             rows.append(("dissipated", f"{float(d.dissipated[-1]):.6g} J"))
+        if "contact_switches" in diag:
+            rows.append(("contact switches", f"{int(diag['contact_switches'])} located, "
+                                             f"the first {d.sizes.get('event', 0)} logged"))
         rows.append(("compute", f"{float(diag.get('run_s', 0.0)):.3g} s running, "
                                 f"{float(diag.get('compile_s', 0.0)):.3g} s compiling or "
                                 "loading kernels"))
