@@ -1,8 +1,9 @@
 """Bit fingerprints of the paper's cases, to compare two versions of the kernels.
 
 Each case (integrator x traction ratio x window x threads, and a resume from a
-checkpoint) runs the paper's chain for a short time and prints a SHA-256 of everything
-it recorded: samples, snapshots and the contact map. A refactoring that must keep the
+checkpoint; then the events integrator at dt = 1e-6 s) runs the paper's chain for a
+short time and prints a SHA-256 of everything it recorded: samples, snapshots, the
+contact map and the switch log. A refactoring that must keep the
 bits keeps every line; run it before and after and compare (`diff`).
 
     python benchmarks/fingerprint.py [--n 1500] [--t-end 1e-3] > before.txt
@@ -27,7 +28,7 @@ def digest(result) -> str:
     h = hashlib.sha256()
     data = result.data
     recorded = [name for name in sorted(data.data_vars)  # on a time axis: what was run
-                if set(data[name].dims) & {"t", "t_snap", "t_contact"}]
+                if set(data[name].dims) & {"t", "t_snap", "t_contact", "event"}]
     for name in recorded:
         a = np.ascontiguousarray(data[name].values)
         if a.dtype.kind in "fiub":
@@ -68,6 +69,13 @@ def main() -> None:
         same = digest(resumed.result()) == digest(whole.result())
         print(f"{integrator:6s} resumed at step {sim.step_no}: "
               f"{'same bits' if same else 'DIFFERENT'}", flush=True)
+    # the events integrator (after the lines above, so that older outputs still compare)
+    events = dict(common, dt=1e-6)
+    for r, window in itertools.product((0.0, 0.5), (True, False)):
+        chain = gc.Chain(n=args.n, traction_ratio=r)
+        res = Simulation(chain, Run(integrator="events", window=window, **events))
+        res.advance()
+        print(f"events r={r:g} window={window!s:5s} {digest(res.result())}", flush=True)
 
 
 class _AfterSegments(list):

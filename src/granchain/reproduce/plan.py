@@ -47,8 +47,9 @@ class Plan:
     contacts_until: float
     first_beads_until: float
     width_thresholds: tuple = (1e-1, 1e-2, 1e-3, 1e-4)
-    #: the events integrator's steps [s]: peaks counted between the two finest (a decade)
-    event_dts: tuple = (4e-6, 2e-6, 1e-6, 1e-7)
+    #: the events integrator's steps [s]: peaks counted between the two finest (a decade);
+    #: the energy error's order over the four coarsest (the finest is at rounding)
+    event_dts: tuple = (5e-6, 4e-6, 2e-6, 1e-6, 1e-7)
     #: the Lyapunov exponent's window start and renormalisation interval [s]
     lyapunov_start: float = 4e-3
     lyapunov_interval: float = 2e-4
