@@ -17,11 +17,11 @@ Run: python benchmarks/events.py [--t-end 1.4e-2] [--gear5-dt 1e-8] [--repeat 2]
 from __future__ import annotations
 
 import argparse
-import platform
 import statistics
 import time
 
 import numpy as np
+from kernels import cpu_model  # benchmarks/kernels.py
 
 import granchain as gc
 from granchain.integrate import Simulation
@@ -38,16 +38,6 @@ def timed(chain, **run):
     return elapsed, res
 
 
-def cpu() -> str:
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--t-end", type=float, default=1.4e-2)
@@ -56,7 +46,7 @@ def main() -> None:
     args = parser.parse_args()
     chain = gc.Chain()
     common = dict(t_end=args.t_end, sample_every=2e-5)
-    print(f"{cpu()}; the paper's run, N = {chain.n}, t_end = {args.t_end:g} s")
+    print(f"{cpu_model()}; the paper's run, N = {chain.n}, t_end = {args.t_end:g} s")
     timed(chain, integrator="events", dt=1e-6, **dict(common, t_end=2e-5))  # compile
     timed(chain, integrator="gear5", dt=args.gear5_dt, **dict(common, t_end=2e-5))
     rows = {}

@@ -15,7 +15,7 @@ from granchain import validate
 from granchain._kernels import laws as kl
 from granchain.config import config_from_dict
 from granchain.errors import ConfigError
-from granchain.integrate import Simulation, run_simulation
+from granchain.integrate import run_simulation
 
 K, C, V = 1e7, 20.0, 1.0  # [N/m], [N s/m], [m/s]
 
@@ -67,7 +67,8 @@ KK = {"law": "hertz", "young": 2e11, "poisson": 0.3, "viscous": 2e-6}
 # -- a chain
 
 
-def test_a_dissipative_chain_balances_its_energy_and_resumes_to_the_bit(tmp_path):
+def test_a_dissipative_chain_balances_its_energy_and_resumes_to_the_bit(
+        interrupt_and_resume):
     cfg = config_from_dict({
         "chain": {"n": 40, **STEEL}, "contact": {**KK, "damping": 0.5},
         "excitation": {"kind": "striker", "velocity": 0.5},
@@ -83,17 +84,7 @@ def test_a_dissipative_chain_balances_its_energy_and_resumes_to_the_bit(tmp_path
     total = whole.data.energy.values + d
     assert np.allclose(total, total[0], rtol=1e-6)
     # interrupted halfway and resumed: the same bits, the dissipated energy included
-    sim = Simulation(cfg.chain, cfg.run)
-    original = sim._record
-
-    def record_then_interrupt(step):
-        original(step)
-        if step > cfg.run.n_steps // 2:
-            raise KeyboardInterrupt
-
-    sim._record = record_then_interrupt
-    assert sim.advance(checkpoint=tmp_path / "c.ckpt") == "interrupted"
-    resumed = Simulation.from_checkpoint(tmp_path / "c.ckpt")
+    resumed = interrupt_and_resume(cfg.chain, cfg.run, 0.5)
     resumed.advance()
     again = resumed.result()
     for name in ("dissipated", "energy", "energy_balance_error", "contact_force", "u", "v"):

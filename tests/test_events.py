@@ -250,22 +250,12 @@ def test_window_and_threads_change_no_bit():
         assert np.array_equal(base.data.event_time.values, other.data.event_time.values)
 
 
-def test_resume_gives_the_same_bits(tmp_path):
+def test_resume_gives_the_same_bits(interrupt_and_resume):
     chain = gc.Chain(n=200)
     run = gc.Run(dt=2e-6, snapshots=[4e-4, 8e-4, 1.2e-3, 2e-3], **PAPER)
     whole = Simulation(chain, run)
     whole.advance()
-    sim = Simulation(chain, run)
-    original = sim._record
-
-    def record_then_interrupt(step):
-        original(step)
-        if step > 0.4 * run.n_steps:
-            raise KeyboardInterrupt
-
-    sim._record = record_then_interrupt
-    assert sim.advance(checkpoint=tmp_path / "c.ckpt") == "interrupted"
-    resumed = Simulation.from_checkpoint(tmp_path / "c.ckpt")
+    resumed = interrupt_and_resume(chain, run, 0.4)
     assert 0 < resumed.step_no < run.n_steps
     resumed.advance()
     a, b = whole.result().data, resumed.result().data

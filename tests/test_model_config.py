@@ -83,22 +83,12 @@ def test_a_run_stores_the_new_observations_with_units_and_reruns_to_the_bit(tmp_
         np.testing.assert_array_equal(again.data[name].values, d[name].values, err_msg=name)
 
 
-def _resumed_and_uninterrupted(tmp_path, chain, run, fraction):
+def _resumed_and_uninterrupted(interrupt_and_resume, chain, run, fraction):
     """(resumed, uninterrupted) result data of a run stopped after ``fraction`` of its
     steps, checkpointed and resumed."""
     reference = Simulation(chain, run)
     reference.advance()
-    sim = Simulation(chain, run)
-    original = sim._record
-
-    def record_then_interrupt(step):
-        original(step)
-        if step > fraction * run.n_steps:
-            raise KeyboardInterrupt
-
-    sim._record = record_then_interrupt
-    assert sim.advance(checkpoint=tmp_path / "c.ckpt") == "interrupted"
-    resumed = Simulation.from_checkpoint(tmp_path / "c.ckpt")
+    resumed = interrupt_and_resume(chain, run, fraction)
     resumed.advance()
     a, b = resumed.result().data, reference.result().data
     for name in a.data_vars:
@@ -106,24 +96,24 @@ def _resumed_and_uninterrupted(tmp_path, chain, run, fraction):
     return a, b
 
 
-def test_a_loaded_hertz_run_resumes_to_the_bit(tmp_path):
+def test_a_loaded_hertz_run_resumes_to_the_bit(interrupt_and_resume):
     chain = gc.Chain(n=200, radius=5e-3, density=7850.0,
                      contact={"law": "hertz", "young": 2e11, "poisson": 0.3},
                      excitation={"kind": "velocity", "beads": [3], "velocity": 0.1},
                      boundary={"left": "wall", "right": "wall", "precompression": 5.0})
     run = gc.Run(t_end=4e-4, dt=2e-8, integrator="gear5", sensors=[5, 150],
                  record_maxima=True, sample_every=1e-6, snapshots=[2e-4, 4e-4])
-    _, b = _resumed_and_uninterrupted(tmp_path, chain, run, 0.4)
+    _, b = _resumed_and_uninterrupted(interrupt_and_resume, chain, run, 0.4)
     assert float(b.energy_error.max()) < 1e-6
 
 
-def test_a_force_pulse_run_resumes_to_the_bit(tmp_path):
+def test_a_force_pulse_run_resumes_to_the_bit(interrupt_and_resume):
     chain = gc.Chain(n=150, radius=5e-3, density=7850.0,
                      contact={"law": "hertz", "young": 2e11, "poisson": 0.3},
                      excitation={"kind": "force", "peak": 50.0, "duration": 3e-5})
     run = gc.Run(t_end=3e-4, dt=5e-9, integrator="gear5", sample_every=1e-6,
                  snapshots=[3e-4])
-    _, b = _resumed_and_uninterrupted(tmp_path, chain, run, 0.05)  # inside the pulse
+    _, b = _resumed_and_uninterrupted(interrupt_and_resume, chain, run, 0.05)  # inside the pulse
     assert b.work.attrs["units"] == "J" and float(b.work[-1]) > 0
 
 

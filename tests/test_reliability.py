@@ -132,29 +132,13 @@ def test_a_signal_as_a_segment_returns_leaves_a_consistent_checkpoint(tmp_path, 
     assert_same_variables(resumed.result().data, reference.result().data)
 
 
-def test_checkpoint_round_trip_mid_run(tmp_path):
+def test_checkpoint_round_trip_mid_run(interrupt_and_resume):
     chain = gc.Chain(n=300)
     run = gc.Run(t_end=1e-3, integrator="gear5", snapshots=[5e-4, 1e-3])
     reference = Simulation(chain, run)
     reference.advance()
-    sim = Simulation(chain, run)
-
-    class Stop(Exception):
-        pass
-
-    # interrupt after ~40 % of the steps through the progress of one segment
-    calls = {"n": 0}
-    original = sim._record
-
-    def record_then_interrupt(step):
-        original(step)
-        calls["n"] += 1
-        if step > 0.4 * run.n_steps:
-            raise KeyboardInterrupt
-
-    sim._record = record_then_interrupt
-    assert sim.advance(checkpoint=tmp_path / "c.ckpt") == "interrupted"
-    resumed = Simulation.from_checkpoint(tmp_path / "c.ckpt")
+    # interrupted after ~40 % of the steps, at a snapshot
+    resumed = interrupt_and_resume(chain, run, 0.4)
     assert 0 < resumed.step_no < run.n_steps
     resumed.advance()
     assert_same_variables(resumed.result().data, reference.result().data)
