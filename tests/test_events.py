@@ -296,3 +296,22 @@ def test_lyapunov_exponent_is_zero_for_the_harmonic_chain_and_positive_without_t
     assert len(no_tension.stretches) == 12
     # an error of float64's rounding takes longer to grow the slower the chain separates
     assert no_tension.predictability_time() > 0
+
+
+@pytest.mark.parametrize("count", [np.nan, -1.0, 2.5, 1e9])
+def test_a_checkpoint_with_a_wrong_switch_count_is_refused(tmp_path, count):
+    from granchain.integrate import checkpoint_digest
+
+    sim = Simulation(gc.Chain(n=50), gc.Run(t_end=1e-4, dt=1e-6, integrator="events",
+                                            sample_every=1e-5))
+    sim.advance()
+    arrays = dict(np.load(sim.save_checkpoint(tmp_path / "c.npz")))
+    work = arrays["work"].copy()
+    work[-1, 0] = count  # (1e9: more switches than the log it carries)
+    arrays["work"] = work
+    arrays["sha256"] = np.frombuffer(checkpoint_digest(arrays).encode(), dtype=np.uint8)
+    with open(tmp_path / "bad.npz", "wb") as fh:
+        np.savez(fh, **arrays)
+    with pytest.raises(ConfigError, match="corrupt") as err:
+        Simulation.from_checkpoint(tmp_path / "bad.npz")
+    assert "\n" not in str(err.value)

@@ -312,15 +312,14 @@ class Simulation:
             self.v_scale, self.obs, self.run.flush_subnormals, self.blocks,
             self.window_threshold, probes, observe_first, velocities)
 
-    def event_log(self) -> tuple[np.ndarray, int]:
-        """(the logged switches [k, 4], the number of switches so far): an events run's
-        log (time [s], contact, branch switched to, overlap rate [m/s]); (empty, 0) for
-        the fixed-step integrators."""
-        log = getattr(self.integ, "log", None)
-        if log is None:
-            return np.zeros((0, 4)), 0
-        total = int(self.work[-1, 0])
-        return log[:min(total, log.shape[0])].copy(), total
+    def event_log(self) -> np.ndarray | None:
+        """The switches logged so far [k, 4] (time [s], contact, branch switched to, the
+        overlap's rate [m/s]) by an integrator that logs them (events), else None;
+        ``spec.switch_count(work)`` counts them all."""
+        if not self.spec.logs_switches:
+            return None
+        total = self.spec.switch_count(self.work)
+        return self.integ.log[:min(total, self.integ.log.shape[0])].copy()
 
     def _probes(self):
         """The probes the kernels fill, or None when there is nothing to record (no
@@ -442,9 +441,9 @@ class Simulation:
             "granchain_version": __version__,
             "kernel_digest": KERNEL_DIGEST,
         }
-        log, switches = self.event_log()
-        if getattr(self.integ, "log", None) is not None:
-            diagnostics["contact_switches"] = switches
+        log = self.event_log()
+        if log is not None:
+            diagnostics["contact_switches"] = self.spec.switch_count(self.work)
         snaps = (np.array(self.snap_t), np.array(self.snap_u).reshape(-1, n),
                  np.array(self.snap_v).reshape(-1, n))
         contact_map = None
@@ -458,8 +457,7 @@ class Simulation:
                              initial=self.initial,
                              probes=(self.sensors, self.probes.values[:self.n_samples],
                                      self.probes.maxima),
-                             event_log=log if getattr(self.integ, "log", None) is not None
-                             else None)
+                             event_log=log)
         data.attrs["granchain_run_id"] = self.run_id
         return Result(data)
 
@@ -509,6 +507,7 @@ class Simulation:
                 "compile_s": self.compile_s, "out": getattr(self, "out", None),
                 "beads_sha256": beads_digest(self.model.beads)}
         n = self.chain.n
+        log = self.event_log()
         arrays = {
             "meta": np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
             "y": self.y, "work": self.work, "obs": self.obs,
@@ -524,7 +523,7 @@ class Simulation:
             "probe_values": self.probes.values[:self.n_samples],
             "maxima": self.probes.maxima,
             "totals": self.probes.totals,
-            "event_log": self.event_log()[0],
+            "event_log": np.zeros((0, 4)) if log is None else log,
         }
         arrays["sha256"] = np.frombuffer(checkpoint_digest(arrays).encode(), dtype=np.uint8)
 
@@ -594,9 +593,8 @@ class Simulation:
         self.checkpoint_error = None
         self.integ = None
         self._setup_schedule()
-        log = getattr(self.integ, "log", None)
-        if log is not None:
-            log[:arrays["event_log"].shape[0]] = arrays["event_log"]
+        if self.spec.logs_switches:
+            self.integ.log[:arrays["event_log"].shape[0]] = arrays["event_log"]
         with compile_lock():
             self._compile()
         return self
@@ -736,16 +734,13 @@ def _check_checkpoint_state(path, meta, arrays, sim: Simulation) -> None:
     shapes.update(u_initial=initial, v_initial=initial,
                   probe_values=(n_samples, steppers.PROBE_COLUMNS + len(run.sensors)),
                   maxima=(2, n if run.record_maxima else 0), totals=(steppers.TOTALS,))
-    log = getattr(sim.spec.kernel_for(run.dt, run.model_copy(update={"event_log": 0})),
-                  "log", None)
-    if log is None:
-        shapes["event_log"] = (0, 4)
-    else:
-        work = arrays["work"]
-        switches = work[-1, 0] if work.shape == shapes["work"] else 0.0
-        need(bool(np.isfinite(switches)) and switches >= 0 and switches == int(switches),
-             "the switch count is not a count")
-        shapes["event_log"] = (min(int(switches), run.event_log), 4)
+    shapes["event_log"] = (0, 4)
+    if sim.spec.logs_switches and arrays["work"].shape == shapes["work"]:
+        try:
+            count = sim.spec.switch_count(arrays["work"])
+        except ValueError as err:
+            raise _corrupt(path, str(err)) from None
+        shapes["event_log"] = (min(count, run.event_log), 4)
     for name, shape in shapes.items():
         need(arrays[name].shape == shape,
              f"{name} has shape {arrays[name].shape}, expected {shape}")

@@ -50,6 +50,12 @@ class Integrator:
     relative_cost: ClassVar[float] = 1.0
     #: its step is not split into blocks on several threads (run.threads is ignored)
     serial_only: ClassVar[bool] = False
+    #: it logs its contact switches (an array in its kernel descriptor, ``log``)
+    logs_switches: ClassVar[bool] = False
+
+    def switch_count(self, work: np.ndarray) -> int:
+        """The contact switches its steps have made so far (0 if it does not log them)."""
+        return 0
 
     def kernel_for(self, dt: float, run):
         """The compiled step's descriptor for a run of time step ``dt`` [s]."""

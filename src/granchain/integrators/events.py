@@ -1,10 +1,11 @@
 """Taylor series of degree 9 with contact events located exactly (bilinear laws)."""
 
+import math
 from functools import cache
 
 import numpy as np
 
-from .._kernels.events import DEGREE
+from .._kernels.events import COUNT_ROW, DEGREE
 from .._kernels.events import EventTaylor as EventTaylorKernel
 from .base import Integrator, stability_by_bisection
 
@@ -35,6 +36,13 @@ class EventTaylor(Integrator):
     kernel = EventTaylorKernel
     relative_cost = 4.0
     serial_only = True
+    logs_switches = True
+
+    def switch_count(self, work):
+        value = float(work[COUNT_ROW, 0])
+        if not (math.isfinite(value) and value >= 0 and value == int(value)):
+            raise ValueError(f"the switch count {value!r} is not a count")
+        return int(value)
 
     @property
     def stability(self) -> float:
