@@ -306,7 +306,8 @@ class Simulation:
         compiled kernel); returns (step, active, n_samples, status)."""
         if velocities is None:
             velocities = self._no_velocities
-        return steppers.run_segment(
+        run = steppers.run_segment if self.blocks is None else steppers.run_segment_in_blocks
+        return run(
             self.integ, self.law, self.y, self.work, self.inv_mass, self.mass, self.lo,
             self.run.window, self.active, start, n_steps, self.stride, samples, n_samples,
             self.v_scale, self.obs, self.run.flush_subnormals, self.blocks,

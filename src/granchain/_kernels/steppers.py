@@ -188,6 +188,11 @@ def run_segment(integrator, law, y, work, inv_mass, mass, lo, window, active, st
     return step_no, active, n_samples, status
 
 
+#: run_segment for a run on several threads (``blocks`` set), compiled in each process
+#: and never cached: it calls the parallel passes (see stepping._pass_in_blocks)
+run_segment_in_blocks = njit(cache=False)(run_segment.py_func)
+
+
 @njit(cache=True, inline="always")
 def _velocities_into(integrator, law, y, work, inv_mass, lo, v_scale, active, t, out):
     # beads beyond two reaches of the last that moved are at rest (v = 0 exactly)
@@ -321,13 +326,13 @@ def step_now(integrator, law, y, work, inv_mass, lo, hi, keep, flush):
     leave_flush_to_zero(old)
 
 
-@njit(cache=True)
+@njit(cache=False)  # it calls a parallel loop: see stepping._pass_in_blocks
 def step_parallel_now(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
     """One parallel step of beads [lo, hi) on ``nblocks`` blocks outside the loop."""
     step_parallel(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep)
 
 
 __all__ = ["Verlet", "RK4", "Gear5", "EventTaylor", "KERNELS", "Blocks", "Probes",
-           "PROBE_COLUMNS", "TOTALS", "run_segment", "observe_now",
+           "PROBE_COLUMNS", "TOTALS", "run_segment", "run_segment_in_blocks", "observe_now",
            "extend_active", "last_nonzero", "velocities_now", "positions_now", "prepare_now",
            "step_now", "step_parallel_now", "STATE_ROWS", "WORK_ROWS", "N_FIELDS"]

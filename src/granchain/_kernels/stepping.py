@@ -244,8 +244,12 @@ def block(lo, hi, b, nblocks):
     return lo + size * b // nblocks, lo + size * (b + 1) // nblocks
 
 
-# the flush-to-zero mode is per thread, so every block sets its own
-@njit(cache=True, parallel=True)
+# the flush-to-zero mode is per thread, so every block sets its own. Not cached, like
+# every kernel that runs or calls a parallel loop: numba's cached code of a parallel loop
+# and of its caller, compiled by two processes, can name each other's symbols wrongly
+# (numba issue 10128: a segfault when a third process loads both), so that code is
+# compiled in the process that runs it
+@njit(cache=False, parallel=True)
 def _pass_in_blocks(p, integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
     for b in prange(nblocks):
         i0, i1 = block(lo, hi, b, nblocks)

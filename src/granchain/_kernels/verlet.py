@@ -129,7 +129,7 @@ def _verlet_prepare(integrator, y, work, lo, hi):
     return None
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=False, parallel=True)  # not cached: see stepping._pass_in_blocks
 def verlet_step_in_blocks(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush, keep):
     """The parallel step in one parallel region instead of one per pass (one fork and
     join a step fewer): each block kicks all its beads, then drifts all but its
