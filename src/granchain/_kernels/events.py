@@ -77,7 +77,7 @@ def branch_stiffness(law, j, stretched):
     raise NotImplementedError
 
 
-@overload(branch_stiffness, inline="always")
+@overload(branch_stiffness)
 def _branch_stiffness(law, j, stretched):
     cls = getattr(law, "instance_class", None)
     if cls is BilinearLaw:

@@ -2,7 +2,11 @@
 
 A law is a small NamedTuple; its *type* selects the compiled specialisation, so the
 force loop is written once (:mod:`granchain._kernels.forces`) and the law is inlined into
-it. ``delta`` is the overlap of two neighbours, delta_{i,i+1} = u_i - u_{i+1} [m]:
+it. The overloads below are compiled as functions of their own, which LLVM inlines into
+their callers (the loops' machine code is that of numba's IR inlining); inlined in the
+IR instead, each is typed again at every call site, which made the loop slow to compile.
+
+``delta`` is the overlap of two neighbours, delta_{i,i+1} = u_i - u_{i+1} [m]:
 positive in compression, negative in traction (beads apart).
 
 A chain whose ends or static load matter (a wall, a precompression) gets its law wrapped
@@ -400,21 +404,21 @@ def _is_array(x):
     return getattr(x, "ndim", 0) == 1
 
 
-@overload(_static_at, inline="always")
+@overload(_static_at)
 def _static_at_overload(static, j):
     if _is_array(static):
         return lambda static, j: static[j]
     return lambda static, j: static
 
 
-@overload(_static_from, inline="always")
+@overload(_static_from)
 def _static_from_overload(static, j0):
     if _is_array(static):
         return lambda static, j0: static[j0:]
     return lambda static, j0: static
 
 
-@overload(force_at, inline="always")
+@overload(force_at)
 def _force_at(law, j, delta):
     if _is(law, Rated):
         return lambda law, j, delta: force_rate_at(
@@ -429,7 +433,7 @@ def _force_at(law, j, delta):
     return lambda law, j, delta: contact_force(law, delta)
 
 
-@overload(_excess_at, inline="always")
+@overload(_excess_at)
 def _excess_at_overload(law, j, delta, static):
     if _is(law, Damped) or _is(law, Rated):
         return lambda law, j, delta, static: _excess_at(law.law, j, delta, static)
@@ -439,7 +443,7 @@ def _excess_at_overload(law, j, delta, static):
     return lambda law, j, delta, static: _excess_energy(law, delta, static)
 
 
-@overload(energy_at, inline="always")
+@overload(energy_at)
 def _energy_at(law, j, delta):
     if _is(law, Rated) or _is(law, Damped):  # the elastic energy
         return lambda law, j, delta: energy_at(law.law, j, delta)
@@ -457,7 +461,7 @@ def contact_stiffness(law, delta):
     raise NotImplementedError
 
 
-@overload(contact_stiffness, inline="always")
+@overload(contact_stiffness)
 def _contact_stiffness(law, delta):
     if _is(law, NoTensionLaw):
         return lambda law, delta: law.stiffness if delta > 0.0 else 0.0
@@ -475,7 +479,7 @@ def stiffness_at(law, j, delta):
     raise NotImplementedError
 
 
-@overload(stiffness_at, inline="always")
+@overload(stiffness_at)
 def _stiffness_at(law, j, delta):
     if _is(law, Scaled):
         return lambda law, j, delta: law.scale[j] * contact_stiffness(law.law, delta)
@@ -496,7 +500,7 @@ def has_damping(law):
     return False
 
 
-@overload(dissipative, inline="always")
+@overload(dissipative)
 def _dissipative(law):
     if has_damping(law):
         return lambda law: True
@@ -509,7 +513,7 @@ def with_rates(law, velocity, scale):
     raise NotImplementedError
 
 
-@overload(with_rates, inline="always")
+@overload(with_rates)
 def _with_rates(law, velocity, scale):
     # inside Contacts, so that its ends and its time stay where the loops look for them
     if _is(law, Contacts) and has_damping(law):
@@ -525,7 +529,7 @@ def force_rate_at(law, j, delta, rate):
     raise NotImplementedError
 
 
-@overload(force_rate_at, inline="always")
+@overload(force_rate_at)
 def _force_rate_at(law, j, delta, rate):
     # (reached from a Rated, which with_rates builds around a Damped only: a Contacts
     # keeps its static overlap outside, in force_at)
@@ -548,7 +552,7 @@ def elastic_force_at(law, j, delta):
     raise NotImplementedError
 
 
-@overload(elastic_force_at, inline="always")
+@overload(elastic_force_at)
 def _elastic_force_at(law, j, delta):
     if _is(law, Rated):
         return lambda law, j, delta: elastic_force_at(law.law, j, delta)
@@ -560,7 +564,7 @@ def _elastic_force_at(law, j, delta):
     return lambda law, j, delta: force_at(law, j, delta)
 
 
-@overload(starting_at, inline="always")
+@overload(starting_at)
 def _starting_at(law, j0):
     if _is(law, Rated):
         return lambda law, j0: Rated(starting_at(law.law, j0), law.velocity[j0:], law.scale)
@@ -613,7 +617,7 @@ def right_energy(end, u):
     raise NotImplementedError
 
 
-@overload(left_force, inline="always")
+@overload(left_force)
 def _left_force(end, u):
     if _is(end, PulseEnd):
 
@@ -633,7 +637,7 @@ def _left_force(end, u):
     return None
 
 
-@overload(right_force, inline="always")
+@overload(right_force)
 def _right_force(end, u):
     if _is(end, WallEnd) or _is(end, DampedWall):
         return lambda end, u: -contact_force(end.law, u + end.static_overlap)
@@ -669,7 +673,7 @@ def is_pulsed(law):
     return _is(law.types[list(law.fields).index("left")], PulseEnd)
 
 
-@overload(at_time, inline="always")
+@overload(at_time)
 def _at_time(law, t):
     if is_pulsed(law):
         return lambda law, t: Contacts(law.law, law.static_overlap,
@@ -678,28 +682,28 @@ def _at_time(law, t):
     return lambda law, t: law
 
 
-@overload(later, inline="always")
+@overload(later)
 def _later(law, offset):
     if is_pulsed(law):
         return lambda law, offset: at_time(law, law.left.time + offset)
     return lambda law, offset: law
 
 
-@overload(driven, inline="always")
+@overload(driven)
 def _driven(law):
     if is_pulsed(law):
         return lambda law: True
     return lambda law: False
 
 
-@overload(left_energy, inline="always")
+@overload(left_energy)
 def _left_energy(end, u):
     if _is(end, WallEnd) or _is(end, DampedWall):
         return lambda end, u: _excess_energy(end.law, -u, end.static_overlap)
     return lambda end, u: 0.0
 
 
-@overload(right_energy, inline="always")
+@overload(right_energy)
 def _right_energy(end, u):
     if _is(end, WallEnd) or _is(end, DampedWall):
         return lambda end, u: _excess_energy(end.law, u, end.static_overlap)
@@ -711,7 +715,7 @@ def damped_wall_force(end, delta, rate):
     raise NotImplementedError
 
 
-@overload(damped_wall_force, inline="always")
+@overload(damped_wall_force)
 def _damped_wall_force(end, delta, rate):
     def impl(end, delta, rate):
         elastic = contact_force(end.law, delta)
@@ -739,7 +743,7 @@ def right_end_force_at(law, u_last, last_bead):
     raise NotImplementedError
 
 
-@overload(left_end_force, inline="always")
+@overload(left_end_force)
 def _left_end_force(law, u_first):
     if _rated_wall(law, "left"):  # the wall's overlap s - u_0 closes at -v_0
         return lambda law, u_first: damped_wall_force(
@@ -749,14 +753,14 @@ def _left_end_force(law, u_first):
     return lambda law, u_first: 0.0
 
 
-@overload(right_end_force, inline="always")
+@overload(right_end_force)
 def _right_end_force(law, u_last):
     if _is(law, Contacts):
         return lambda law, u_last: right_force(law.right, u_last)
     return lambda law, u_last: 0.0
 
 
-@overload(right_end_force_at, inline="always")
+@overload(right_end_force_at)
 def _right_end_force_at(law, u_last, last_bead):
     if _rated_wall(law, "right"):  # the wall's overlap u_last + s closes at v_last
         return lambda law, u_last, last_bead: -damped_wall_force(
@@ -770,7 +774,7 @@ def ends_dissipated_power(law, u_first, u_last, last_bead):
     raise NotImplementedError
 
 
-@overload(ends_dissipated_power, inline="always")
+@overload(ends_dissipated_power)
 def _ends_dissipated_power(law, u_first, u_last, last_bead):
     left, right = _rated_wall(law, "left"), _rated_wall(law, "right")
     if not (left or right):
@@ -792,7 +796,7 @@ def _ends_dissipated_power(law, u_first, u_last, last_bead):
     return impl
 
 
-@overload(ends_energy, inline="always")
+@overload(ends_energy)
 def _ends_energy(law, u_first, u_last):
     if _is(law, Contacts):
         return lambda law, u_first, u_last: (left_energy(law.left, u_first)
@@ -811,7 +815,7 @@ def last_acceleration(law, u_prev, u_last, inv_mass, last):
     raise NotImplementedError
 
 
-@overload(first_acceleration, inline="always")
+@overload(first_acceleration)
 def _first_acceleration(law, u0, u1, inv_mass):
     if _is(law, Contacts):
         return lambda law, u0, u1, inv_mass: (
@@ -820,7 +824,7 @@ def _first_acceleration(law, u0, u1, inv_mass):
     return lambda law, u0, u1, inv_mass: -force_at(law, 0, u0 - u1) * inv_mass
 
 
-@overload(last_acceleration, inline="always")
+@overload(last_acceleration)
 def _last_acceleration(law, u_prev, u_last, inv_mass, last):
     if _is(law, Contacts):
         return lambda law, u_prev, u_last, inv_mass, last: (

@@ -218,7 +218,7 @@ def dissipated(law, probes):
     raise NotImplementedError
 
 
-@overload(dissipated, inline="always")
+@overload(dissipated)
 def _dissipated(law, probes):
     if has_damping(law):
         return lambda law, probes: probes.totals[2] + probes.totals[8]

@@ -218,7 +218,7 @@ def work_done(law, probes):
     raise NotImplementedError
 
 
-@overload(add_work, inline="always")
+@overload(add_work)
 def _add_work(integrator, law, y, work, t, dt, probes):
     if not is_pulsed(law):
         return lambda integrator, law, y, work, t, dt, probes: None
@@ -245,7 +245,7 @@ def add_dissipation(integrator, law, y, work, inv_mass, lo, hi, v_scale, dt, pro
     raise NotImplementedError
 
 
-@overload(add_dissipation, inline="always")
+@overload(add_dissipation)
 def _add_dissipation(integrator, law, y, work, inv_mass, lo, hi, v_scale, dt, probes):
     if not _damped(law):
         return lambda integrator, law, y, work, inv_mass, lo, hi, v_scale, dt, probes: None
@@ -268,7 +268,7 @@ def _add_dissipation(integrator, law, y, work, inv_mass, lo, hi, v_scale, dt, pr
     return impl
 
 
-@overload(work_done, inline="always")
+@overload(work_done)
 def _work_done(law, probes):
     # the energy the chain exchanged: the work done on it, less what it dissipated
     if is_pulsed(law):
