@@ -20,12 +20,12 @@ from granchain.integrate import run_simulation
 K, C, V = 1e7, 20.0, 1.0  # [N/m], [N s/m], [m/s]
 
 
-def two_beads(contact, integrator, dt, t_end=2e-4, velocity=V, chain=None):
+def two_beads(contact, integrator, dt, t_end=2e-4, velocity=V, chain=None, run=None):
     cfg = config_from_dict({
         "chain": {"n": 2, "stiffness": K, **(chain or {})}, "contact": contact,
         "excitation": {"kind": "striker", "velocity": velocity},
         "run": {"t_end": t_end, "dt": dt, "integrator": integrator, "sample_every": 1e-6,
-                "snapshots": [t_end]}})
+                "snapshots": [t_end], **(run or {})}})
     result = run_simulation(cfg.chain, cfg.run)
     assert result.status == "completed", result.message
     v = result.data.v.values[-1]
@@ -40,7 +40,8 @@ def spring_dashpot_restitution(mass, rule):
 def test_a_dashpot_whose_contact_ends_with_its_force_restitutes_as_its_closed_form():
     # (RK4's, the textbook rule's and Kuwabara-Kono's: granchain validate, whose quick
     # page tests/test_validate.py runs; here Gear5, whose predicted velocities it checks)
-    result, e, mass = two_beads({"damping": C}, "gear5", 1e-8)
+    result, e, mass = two_beads({"damping": C}, "gear5", 1e-8,
+                                run={"record_dissipation": True})
     exact = spring_dashpot_restitution(mass, "force")
     assert e == pytest.approx(exact, abs=2e-7)
     assert e > spring_dashpot_restitution(mass, "overlap")  # it never pulls: less is lost
@@ -48,6 +49,9 @@ def test_a_dashpot_whose_contact_ends_with_its_force_restitutes_as_its_closed_fo
     lost = 0.5 * mass * V**2 * (1.0 - (1.0 + e**2) / 2.0)
     assert float(result.data.dissipated[-1]) == pytest.approx(lost, rel=1e-6)
     assert float(result.data.energy_balance_error.max()) < 1e-6
+    # all of it in the one contact, none at the ends (no walls)
+    assert float(result.data.contact_dissipated[0]) == pytest.approx(lost, rel=1e-6)
+    assert result.data.wall_dissipated.values.tolist() == [0.0, 0.0]
 
 
 def test_verlet_is_first_order_in_the_dissipation():
@@ -74,7 +78,7 @@ def test_a_dissipative_chain_balances_its_energy_and_resumes_to_the_bit(
         "excitation": {"kind": "striker", "velocity": 0.5},
         "boundary": {"precompression": 2.0},
         "run": {"t_end": 6e-4, "dt": 1e-8, "integrator": "rk4", "sample_every": 2e-6,
-                "sensors": [10]}})
+                "sensors": [10], "record_dissipation": True}})
     whole = run_simulation(cfg.chain, cfg.run)
     assert whole.status == "completed"
     d = whole.data.dissipated.values
@@ -83,18 +87,33 @@ def test_a_dissipative_chain_balances_its_energy_and_resumes_to_the_bit(
     # the energy the chain still holds and what it dissipated add up to what it was given
     total = whole.data.energy.values + d
     assert np.allclose(total, total[0], rtol=1e-6)
+    # each contact's share, kept by the same rule: they add up to the total to rounding;
+    # the pulse loses energy as it goes, so the contacts it passed first took the most
+    shares = whole.data.contact_dissipated.values
+    assert shares.sum() + whole.data.wall_dissipated.values.sum() == pytest.approx(
+        d[-1], rel=1e-13)
+    assert shares.min() >= 0.0 and np.all(np.diff(shares[:20]) < 0.0)
     # interrupted halfway and resumed: the same bits, the dissipated energy included
     resumed = interrupt_and_resume(cfg.chain, cfg.run, 0.5)
     resumed.advance()
     again = resumed.result()
-    for name in ("dissipated", "energy", "energy_balance_error", "contact_force", "u", "v"):
+    for name in ("dissipated", "energy", "energy_balance_error", "contact_force", "u", "v",
+                 "contact_dissipated", "wall_dissipated"):
         assert np.array_equal(again.data[name].values, whole.data[name].values), name
+
+
+def test_an_elastic_chain_records_that_no_contact_dissipates():
+    cfg = config_from_dict({"chain": {"n": 20}, "run": {
+        "t_end": 2e-5, "record_dissipation": True}})
+    result = run_simulation(cfg.chain, cfg.run)
+    assert result.data.contact_dissipated.values.tolist() == [0.0] * 19
+    assert result.data.wall_dissipated.attrs["units"] == "J"
 
 
 # -- a wall whose contact dissipates
 
 
-def wall_bounce(integrator, dt, rule, snapshots=(), c=C):
+def wall_bounce(integrator, dt, rule, snapshots=(), c=C, record=False):
     """Bead 1 of two (bead 0 left behind: no tension) hits a right wall at V through a
     spring K and a dashpot c: against the wall's infinite mass the reduced mass is m."""
     cfg = config_from_dict({
@@ -103,7 +122,7 @@ def wall_bounce(integrator, dt, rule, snapshots=(), c=C):
         "excitation": {"kind": "velocity", "beads": [1], "velocity": V},
         "boundary": {"right": "wall"},
         "run": {"t_end": 4e-5, "dt": dt, "integrator": integrator, "sample_every": 1e-7,
-                "snapshots": list(snapshots) or [4e-5]}})
+                "snapshots": list(snapshots) or [4e-5], "record_dissipation": record}})
     result = run_simulation(cfg.chain, cfg.run)
     assert result.status == "completed", result.message
     return result, cfg.chain.mass
@@ -143,7 +162,7 @@ def test_a_dissipating_wall_restitutes_and_the_energy_balances():
                  0.3 * math.pi / math.sqrt(K / mass), 0.999 * math.pi / math.sqrt(K / mass))
     # a sample time just after: bead 1 flies back alone until it reaches bead 0 (2 us)
     after = round(math.ceil((end + 2e-7) / 1e-7) * 1e-7, 12)
-    result, _ = wall_bounce("rk4", 1e-9, "force", snapshots=[after])
+    result, _ = wall_bounce("rk4", 1e-9, "force", snapshots=[after], record=True)
     e = -result.data.v.values[0][1] / V
     expected = validate.spring_dashpot_restitution(K, C, 2 * mass, "force")  # mu = m
     assert e == pytest.approx(expected, abs=1e-6)
@@ -157,6 +176,15 @@ def test_a_dissipating_wall_restitutes_and_the_energy_balances():
     i = int(np.argmin(np.abs(d.t.values - after)))
     assert d.t.values[i] == pytest.approx(after, abs=1e-12)
     assert float(d.dissipated[i]) == pytest.approx(lost, rel=1e-6)
+    # per end and contact: the wall takes the spring's energy too as its overlap closes
+    # under a clipped force, so all the bead lost, m V^2 (1 - e^2) / 2; bead 1, flying
+    # back, then hits bead 0, whose contact takes the rest by the run's end (40 us)
+    assert float(d.wall_dissipated.sel(end="left")) == 0.0
+    wall = float(d.wall_dissipated.sel(end="right"))
+    assert wall == pytest.approx(0.5 * mass * V**2 * (1 - e**2), rel=1e-6)
+    shared = float(d.contact_dissipated[0])
+    assert shared > 0.1 * wall
+    assert shared + wall == pytest.approx(float(d.dissipated[-1]), rel=1e-13)
     # the balance: to rounding while the wall pushes; the step across the force's end
     # (where the clipping begins) leaves 6e-10 at dt = 1e-9 s, converging (3e-9 at 2e-9)
     touching = d.t.values < 0.85 * end

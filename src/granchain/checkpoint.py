@@ -37,14 +37,15 @@ def beads_digest(beads) -> str:
 
 
 CHECKPOINT_FORMAT = "granchain-checkpoint"
-CHECKPOINT_VERSION = 12  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
+CHECKPOINT_VERSION = 13  # 2: Verlet state (u, v - dt/2 a); 3: Gear5 state predicted;
 #                          4: Gear5 prediction in backward differences; 5: run id, kernel
 #                          digest and a SHA-256 of the contents; 6: a user's initial state;
 #                          7: sensors, wall force and maxima; 8: the work of a force
 #                          pulse, the energy error's scale; 9: a digest of the beads;
 #                          10: the dissipated energy (probe column 2, totals 2 and 3);
 #                          11: its trapezoid's end correction (totals 4 to 8);
-#                          12: the events integrator's switch log
+#                          12: the events integrator's switch log; 13: the energy each
+#                          contact dissipated (per_contact)
 
 
 CHECKPOINT_ARRAYS = {"meta": np.uint8, "sha256": np.uint8, "y": np.float64,
@@ -52,7 +53,8 @@ CHECKPOINT_ARRAYS = {"meta": np.uint8, "sha256": np.uint8, "y": np.float64,
                      "snap_t": np.float64, "snap_u": np.float64, "snap_v": np.float64,
                      "contact_t": np.float64, "contacts": np.int8, "u_initial": np.float64,
                      "v_initial": np.float64, "probe_values": np.float64,
-                     "maxima": np.float64, "totals": np.float64, "event_log": np.float64}
+                     "maxima": np.float64, "totals": np.float64, "event_log": np.float64,
+                     "per_contact": np.float64}
 CHECKPOINT_META = {"format": str, "format_version": int, "granchain_version": str,
                    "kernel_digest": str, "run_id": str, "config": dict, "step": int,
                    "active": int, "n_samples": int, "window_threshold": float,
@@ -180,7 +182,9 @@ def check_state(path, meta, arrays, sim) -> None:
     initial = (n,) if arrays["u_initial"].size else (0,)
     shapes.update(u_initial=initial, v_initial=initial,
                   probe_values=(n_samples, steppers.PROBE_COLUMNS + len(run.sensors)),
-                  maxima=(2, n if run.record_maxima else 0), totals=(steppers.TOTALS,))
+                  maxima=(2, n if run.record_maxima else 0), totals=(steppers.TOTALS,),
+                  per_contact=(steppers.PER_CONTACT_ROWS,
+                               n + 1 if sim._records_per_contact() else 0))
     shapes["event_log"] = (0, 4)
     if sim.spec.logs_switches and arrays["work"].shape == shapes["work"]:
         try:
@@ -193,7 +197,8 @@ def check_state(path, meta, arrays, sim) -> None:
              f"{name} has shape {arrays[name].shape}, expected {shape}")
     # (samples may hold NaN: a front centroid with no front; their times are checked below)
     for name in ("y", "work", "obs", "snap_t", "snap_u", "snap_v", "contact_t", "u_initial",
-                 "v_initial", "probe_values", "maxima", "totals", "event_log"):
+                 "v_initial", "probe_values", "maxima", "totals", "event_log",
+                 "per_contact"):
         need(np.isfinite(arrays[name]).all(), f"{name} holds non-finite values")
     need(np.array_equal(arrays["snap_t"], np.array(snap_steps, dtype=np.float64) * run.dt),
          "snapshot times disagree with the configuration")
@@ -256,6 +261,7 @@ def state_of(sim) -> dict[str, np.ndarray]:
         "probe_values": sim.probes.values[:sim.n_samples],
         "maxima": sim.probes.maxima,
         "totals": sim.probes.totals,
+        "per_contact": sim.probes.per_contact,
         "event_log": np.zeros((0, 4)) if log is None else log,
     }
     arrays["sha256"] = np.frombuffer(checkpoint_digest(arrays).encode(), dtype=np.uint8)
@@ -283,7 +289,8 @@ def restore(sim, meta: dict, arrays: dict[str, np.ndarray]) -> None:
     values[:meta["n_samples"]] = arrays["probe_values"]
     sim.probes = steppers.Probes(sim.sensors, values,
                                  np.ascontiguousarray(arrays["maxima"]),
-                                 arrays["totals"].copy())
+                                 arrays["totals"].copy(),
+                                 np.ascontiguousarray(arrays["per_contact"]))
     sim.step_no, sim.active = meta["step"], meta["active"]
     sim.window_threshold = float(meta["window_threshold"])
     sim.n_samples, sim.bead_steps = meta["n_samples"], meta["bead_steps"]

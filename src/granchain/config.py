@@ -759,6 +759,9 @@ class Run(_Section):
     record_maxima: bool = _f(False, "record each bead's largest velocity and each contact's "
                              "largest force over the samples (variables v_max, force_max)",
                              "true or false")
+    record_dissipation: bool = _f(False, "record the energy each contact and each wall "
+                                  "dissipated over the run (variables contact_dissipated, "
+                                  "wall_dissipated)", "true or false")
     sensors: list[int] = _f([], "contacts whose force is sampled every sample_every "
                             "(variable contact_force(t, sensor))",
                             "contact indices in [0, chain.n - 2]")
@@ -864,7 +867,7 @@ UNITS: dict[str, dict[str, str]] = {
             "front_threshold": "1", "leading_threshold": "1", "window": "",
             "window_tolerance": "1", "flush_subnormals": "", "max_energy_error": "1",
             "threads": "1", "parallel_min_beads": "1", "record_maxima": "",
-            "sensors": "1", "event_log": "1"},
+            "record_dissipation": "", "sensors": "1", "event_log": "1"},
 }
 
 

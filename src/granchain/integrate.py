@@ -178,7 +178,7 @@ class Simulation:
             maxima[1, :-1] = self.model.contact_forces(u0)
         self.probes = steppers.Probes(self.sensors, np.zeros((
             self.samples.shape[0], steppers.PROBE_COLUMNS + self.sensors.size)), maxima,
-            self._initial_totals(u0, v0))
+            self._initial_totals(u0, v0), self._initial_per_contact(u0, v0))
         self.step_no, self.n_samples, self.bead_steps = 0, 1, 0
         self.state, self.message = "running", "running"
         self.snap_t, self.snap_u, self.snap_v = [], [], []
@@ -214,6 +214,44 @@ class Simulation:
         totals[6] = self._initial_power_slope(u0, v0, totals[3])
         totals[7] = 1.0
         return totals
+
+    def _records_per_contact(self) -> bool:
+        """Whether the kernels keep each contact's dissipated energy: asked for, and the
+        chain dissipates (an elastic chain's are zero: the result says so without them)."""
+        return self.run.record_dissipation and self.model.dissipative
+
+    def _initial_per_contact(self, u0, v0) -> np.ndarray:
+        """Probes.per_contact at t = 0: each contact's and wall's P(0) and P'(0) as
+        :meth:`_initial_totals` has the chain's (shape [rows, 0] when not recorded)."""
+        from ._kernels.observe import PC_POWER, PC_SLOPE0, contact_dissipated_powers
+
+        n = u0.size
+        if not self._records_per_contact():
+            return np.zeros((steppers.PER_CONTACT_ROWS, 0))
+        acc = np.zeros((steppers.PER_CONTACT_ROWS, n + 1))
+        law, h = self.model.kernel_law(), self.run.dt * 1e-3
+        contact_dissipated_powers(law, u0, v0, 1.0, 0, n, acc[PC_POWER])
+        a0 = np.zeros(n)
+        from ._kernels.forces import accelerations_rated
+
+        accelerations_rated(law, u0, v0, self.inv_mass, a0, self.lo, n)
+        ahead = np.zeros(n + 1)
+        contact_dissipated_powers(law, u0 + h * v0, v0 + h * a0, 1.0, 0, n, ahead)
+        acc[PC_SLOPE0] = (ahead - acc[PC_POWER]) / h
+        return acc
+
+    def contact_dissipated(self) -> np.ndarray | None:
+        """The energy each contact dissipated so far [J] (n - 1 values), then the left and
+        the right wall's: the trapezoid of each one's power with its end correction, as
+        ``dissipated`` is the chain's (whose sum they are, up to rounding); None when not
+        recorded."""
+        if not self.run.record_dissipation:
+            return None
+        if not self._records_per_contact():
+            return np.zeros(self.chain.n + 1)
+        from ._kernels.observe import PC_CORRECTION, PC_SUM
+
+        return self.probes.per_contact[PC_SUM] + self.probes.per_contact[PC_CORRECTION]
 
     def _initial_power_slope(self, u0, v0, now: float) -> float:
         """dP/dt at t = 0+ [W/s]: the forward difference of P along the motion,
@@ -272,7 +310,8 @@ class Simulation:
         if self._probes() is not None:
             probes = steppers.Probes(self.sensors, self.probes.values[:1].copy(),
                                      self.probes.maxima[:, :0].copy(),
-                                     self.probes.totals.copy())
+                                     self.probes.totals.copy(),
+                                     self.probes.per_contact.copy())
         self._segment(self.step_no, 0, scratch, 0, probes)
         self.compile_s += time.perf_counter() - t0
 
@@ -433,7 +472,7 @@ class Simulation:
                              diagnostics=diagnostics, model=self.model,
                              initial=self.initial,
                              probes=(self.sensors, self.probes.values[:self.n_samples],
-                                     self.probes.maxima),
+                                     self.probes.maxima, self.contact_dissipated()),
                              event_log=log)
         data.attrs["granchain_run_id"] = self.run_id
         return Result(data)

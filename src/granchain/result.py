@@ -64,8 +64,19 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
                 "long_name": "overlap of the contact at rest under the precompression",
                 "units": "m"})
     if probes is not None:
-        sensors, values, maxima = probes
+        sensors, values, maxima, per_contact = probes
         n = model.n
+        if per_contact is not None:
+            coords_extra["contact_id"] = contact_id
+            data_vars["contact_dissipated"] = ("contact_id", per_contact[:n - 1].copy(), {
+                "long_name": "energy the contact dissipated over the run (trapezoid of its "
+                             "power each step, with the end correction; with "
+                             "wall_dissipated, the terms of dissipated)", "units": "J"})
+            coords_extra["end"] = ("end", np.array(["left", "right"]), {
+                "long_name": "end of the chain"})
+            data_vars["wall_dissipated"] = ("end", per_contact[n - 1:].copy(), {
+                "long_name": "energy the wall at this end dissipated over the run (0 without "
+                             "a damped wall)", "units": "J"})
         if maxima.shape[1]:
             data_vars["v_max"] = ("bead", maxima[0].copy(), {
                 "long_name": "largest velocity of the bead over the samples (and t = 0)",

@@ -796,6 +796,34 @@ def _ends_dissipated_power(law, u_first, u_last, last_bead):
     return impl
 
 
+def ends_dissipated_powers(law, u_first, u_last, last_bead):
+    """(left, right): the power each end's wall dissipates [W], as in
+    :func:`ends_dissipated_power` (0.0 for an end without a dissipating wall)."""
+    raise NotImplementedError
+
+
+@overload(ends_dissipated_powers)
+def _ends_dissipated_powers(law, u_first, u_last, last_bead):
+    left, right = _rated_wall(law, "left"), _rated_wall(law, "right")
+    if not (left or right):
+        return lambda law, u_first, u_last, last_bead: (0.0, 0.0)
+
+    def impl(law, u_first, u_last, last_bead):
+        left_power, right_power = 0.0, 0.0
+        if left:
+            delta = law.left.static_overlap - u_first
+            rate = -law.law.velocity[0] * law.law.scale
+            left_power = (damped_wall_force(law.left, delta, rate)
+                          - contact_force(law.left.law, delta)) * rate
+        if right:
+            delta = u_last + law.right.static_overlap
+            rate = law.law.velocity[last_bead] * law.law.scale
+            right_power = (damped_wall_force(law.right, delta, rate)
+                           - contact_force(law.right.law, delta)) * rate
+        return left_power, right_power
+    return impl
+
+
 @overload(ends_energy)
 def _ends_energy(law, u_first, u_last):
     if _is(law, Contacts):

@@ -16,6 +16,7 @@ from .arith import maxnum
 from .laws import (
     elastic_force_at,
     ends_dissipated_power,
+    ends_dissipated_powers,
     ends_energy,
     energy_at,
     force_at,
@@ -198,19 +199,28 @@ class Probes(NamedTuple):
     trapezoid's end correction [J]] (:func:`dissipated` adds the two sums);
     ``maxima[0, i]``: the largest velocity of bead i over the samples [m/s];
     ``maxima[1, j]``: the largest force of contact j over the samples [N] (shape [2, 0]:
-    maxima not recorded).
+    maxima not recorded);
+    ``per_contact[:, j]``: the energy contact j dissipated so far, kept as ``totals``
+    keeps the chain's (rows: :data:`PER_CONTACT_ROWS`); columns n - 1 and n are the
+    left and the right wall (shape [PER_CONTACT_ROWS, 0]: not recorded).
     """
 
     sensors: np.ndarray  # int64 [n_sensors]
     values: np.ndarray  # float64 [n_samples, 2 + n_sensors]
     maxima: np.ndarray  # float64 [2, n]
     totals: np.ndarray  # float64 [TOTALS]
+    per_contact: np.ndarray  # float64 [PER_CONTACT_ROWS, n + 1] or [PER_CONTACT_ROWS, 0]
 
 
 #: columns of Probes.values before the sensors'
 PROBE_COLUMNS = 3
 #: length of Probes.totals (see steppers.add_work and steppers.add_dissipation)
 TOTALS = 9
+#: rows of Probes.per_contact: the trapezoid sum [J], the powers at the last three steps
+#: [W], the slope at t = 0 [W/s], the trapezoid's end correction [J], and the powers of
+#: the step being added (scratch) [W]
+PER_CONTACT_ROWS = 7
+PC_SUM, PC_POWER, PC_SLOPE0, PC_CORRECTION, PC_NOW = 0, 1, 4, 5, 6
 
 
 def dissipated(law, probes):
@@ -266,3 +276,48 @@ def dissipated_power(law, u, v_raw, v_scale, lo, hi):
         rate = (v_raw[j] - v_raw[j + 1]) * v_scale
         power += (force_at(rated, j, delta) - elastic_force_at(law, j, delta)) * rate
     return power
+
+
+@njit(cache=True)
+def contact_dissipated_powers(law, u, v_raw, v_scale, lo, hi, out):
+    """The terms of :func:`dissipated_power` one by one [W]: ``out[j]`` for contact j
+    (j < n - 1), ``out[n - 1]`` and ``out[n]`` for the left and the right wall. Their
+    sum is dissipated_power's up to rounding. Contacts of beads >= hi (at rest, hence
+    dissipating nothing) are left as they are in ``out``."""
+    rated = with_rates(law, v_raw, v_scale)
+    n = u.size
+    out[n - 1], out[n] = ends_dissipated_powers(rated, u[0], u[n - 1], n - 1)
+    for j in range(max(lo - 1, 0), min(hi, n - 1)):
+        delta = u[j] - u[j + 1]
+        rate = (v_raw[j] - v_raw[j + 1]) * v_scale
+        out[j] = (force_at(rated, j, delta) - elastic_force_at(law, j, delta)) * rate
+
+
+@njit(cache=True)
+def _add_column(acc, j, dt, known):
+    # the recurrence of steppers.add_dissipation, for one contact (known: the powers
+    # known, the new one included, as there)
+    power = acc[PC_NOW, j]
+    acc[PC_SUM, j] += 0.5 * dt * (acc[PC_POWER, j] + power)
+    acc[PC_POWER + 2, j] = acc[PC_POWER + 1, j]
+    acc[PC_POWER + 1, j] = acc[PC_POWER, j]
+    acc[PC_POWER, j] = power
+    if known == 2.0:
+        slope = 2.0 * (acc[PC_POWER, j] - acc[PC_POWER + 1, j]) / dt - acc[PC_SLOPE0, j]
+    else:
+        slope = (3.0 * acc[PC_POWER, j] - 4.0 * acc[PC_POWER + 1, j]
+                 + acc[PC_POWER + 2, j]) / (2.0 * dt)
+    acc[PC_CORRECTION, j] = dt * dt / 12.0 * (acc[PC_SLOPE0, j] - slope)
+
+
+@njit(cache=True)
+def add_contact_dissipation(law, u, v_raw, v_scale, lo, hi, dt, acc, known):
+    """Add the step just taken to each contact's and wall's dissipated energy in ``acc``
+    (Probes.per_contact). Contacts beyond the window (both beads at rest since t = 0)
+    dissipate nothing and are left as they are."""
+    n = u.size
+    contact_dissipated_powers(law, u, v_raw, v_scale, lo, hi, acc[PC_NOW])
+    for j in range(max(lo - 1, 0), min(hi, n - 1)):
+        _add_column(acc, j, dt, known)
+    _add_column(acc, n - 1, dt, known)
+    _add_column(acc, n, dt, known)

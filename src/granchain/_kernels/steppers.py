@@ -28,9 +28,11 @@ from .laws import at_time, dissipative, driven, is_pulsed, left_end_force
 from .laws import has_damping as _damped
 from .observe import (
     N_FIELDS,
+    PER_CONTACT_ROWS,
     PROBE_COLUMNS,
     TOTALS,
     Probes,
+    add_contact_dissipation,
     dissipated,
     dissipated_power,
     observe,
@@ -265,6 +267,9 @@ def _add_dissipation(integrator, law, y, work, inv_mass, lo, hi, v_scale, dt, pr
         else:  # the last three powers: a one-sided second-order difference
             slope = (3.0 * totals[3] - 4.0 * totals[4] + totals[5]) / (2.0 * dt)
         totals[8] = dt * dt / 12.0 * (totals[6] - slope)
+        if probes.per_contact.shape[1] > 0:  # recorded per contact too
+            add_contact_dissipation(law, positions(integrator, y, work), vel, scale, lo, hi,
+                                    dt, probes.per_contact, totals[7])
     return impl
 
 
@@ -333,6 +338,7 @@ def step_parallel_now(integrator, law, y, work, inv_mass, lo, hi, nblocks, flush
 
 
 __all__ = ["Verlet", "RK4", "Gear5", "EventTaylor", "KERNELS", "Blocks", "Probes",
-           "PROBE_COLUMNS", "TOTALS", "run_segment", "run_segment_in_blocks", "observe_now",
+           "PROBE_COLUMNS", "TOTALS", "PER_CONTACT_ROWS", "run_segment",
+           "run_segment_in_blocks", "observe_now",
            "extend_active", "last_nonzero", "velocities_now", "positions_now", "prepare_now",
            "step_now", "step_parallel_now", "STATE_ROWS", "WORK_ROWS", "N_FIELDS"]
