@@ -49,6 +49,7 @@ class LyapunovEstimate:
     stretches: tuple[float, ...]  # ln(d / d0) of every interval, the transient's too
 
     def as_dict(self) -> dict:
+        """The estimate as plain data (summary.json)."""
         out = asdict(self)
         out["stretches"] = list(self.stretches)
         return out

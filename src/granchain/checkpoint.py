@@ -75,6 +75,7 @@ def checkpoint_digest(arrays: dict[str, np.ndarray]) -> str:
 
 
 def corrupt(path, why: str) -> ConfigError:
+    """The ConfigError refusing the checkpoint at ``path``, saying why."""
     return ConfigError(f"checkpoint '{path}' is corrupt or not granchain's: {why}")
 
 
@@ -138,6 +139,8 @@ def _key_mismatch(missing, extra) -> str:
 
 
 def config_of(path, meta) -> tuple[Chain, Run]:
+    """The (chain, run) configuration a checked checkpoint's meta record holds; one that is
+    not a valid configuration is refused as corrupt."""
     config = meta["config"]
     if set(config) != {"chain", "run"} or not all(isinstance(v, dict) for v in config.values()):
         raise corrupt(path, "its configuration is not {chain, run}")

@@ -812,6 +812,7 @@ class Run(_Section):
 
     @property
     def n_steps(self) -> int:
+        """The number of time steps, round(t_end / dt)."""
         return int(round(self.t_end / self.dt))
 
 
@@ -844,6 +845,7 @@ class Config(BaseModel):
         return {"chain": chain, **nested, "run": self.run.as_dict()}
 
     def to_json(self) -> str:
+        """The configuration as sorted JSON (what a result's attributes hold)."""
         return json.dumps(self.as_dict(), sort_keys=True)
 
 

@@ -32,12 +32,40 @@ class ContactLaw:
     name: str = ""
 
     def force(self, delta):
+        """The force pushing the two beads apart.
+
+        Args:
+            delta: the overlap [m], a number or an array (positive in compression).
+
+        Returns:
+            The force [N], positive when repulsive, of delta's shape.
+        """
         raise NotImplementedError
 
     def energy(self, delta):
+        """The elastic energy the contact stores.
+
+        Args:
+            delta: the overlap [m], a number or an array.
+
+        Returns:
+            The energy [J], with force = dE/d(delta), of delta's shape.
+        """
         raise NotImplementedError
 
     def stiffness_at(self, delta, rate=0.0, accel=0.0):
+        """The stiffness dF/d(delta) of the contact.
+
+        Args:
+            delta: the overlap [m], a number or an array.
+            rate: d(delta)/dt [m/s]: at a kink (delta = 0 for the laws that only push)
+                the branch the contact is heading into is the one its sign gives.
+            accel: d2(delta)/dt2 [m/s^2], which decides where ``rate`` is 0 too
+                (compression if both vanish).
+
+        Returns:
+            The stiffness [N/m] at delta.
+        """
         raise NotImplementedError
 
     #: whether the law only pushes (F = 0 for delta <= 0): beads may then separate
@@ -86,9 +114,21 @@ class ContactLaw:
         return self
 
     def kernel_law(self):
+        """The compiled law the force loop inlines.
+
+        Returns:
+            A NamedTuple of :mod:`granchain._kernels.laws` holding the law's parameters
+            in SI units; its type selects the kernel's specialisation.
+        """
         raise NotImplementedError
 
     def describe(self) -> dict:
+        """The law as a result file records it.
+
+        Returns:
+            A dict of the law's name and parameters (SI units), stored in the result's
+            attributes and enough to rebuild the law.
+        """
         raise NotImplementedError
 
 
@@ -132,6 +172,7 @@ class BilinearContact(ContactLaw):
 
     @property
     def pushes_only(self) -> bool:
+        """Whether the contact only pushes (traction ratio r = 0)."""
         return self.traction_ratio == 0.0
 
     def force(self, delta):
@@ -214,6 +255,8 @@ class PowerContact(ContactLaw):
 
     @property
     def max_stiffness(self) -> float:
+        """The prefactor A [N/m] for p = 1; inf for p > 1 (unbounded: see stiffness_bound).
+        The prefactor A [N/m] for p = 1; inf for p > 1 (unbounded: see stiffness_bound)."""
         return self.prefactor if self.exponent == 1.0 else math.inf
 
     def stiffness_bound(self, lowest, highest):
@@ -261,6 +304,16 @@ class HertzContact(PowerContact):
 
     @classmethod
     def from_materials(cls, young: float, poisson: float, radius: float) -> HertzContact:
+        """The Hertz law between two equal spheres.
+
+        Args:
+            young: Young's modulus E [Pa].
+            poisson: Poisson's ratio nu [1].
+            radius: the spheres' radius R [m].
+
+        Returns:
+            F = A delta^(3/2) with A = (E / (3 (1 - nu^2))) sqrt(2 R) [N m^-3/2].
+        """
         return cls(hertz_prefactor(young, poisson, radius, radius), 1.5, young, poisson,
                    radius)
 
@@ -364,10 +417,12 @@ class ScaledContact(ContactLaw):
 
     @property
     def name(self):
+        """The name of the law it scales."""
         return self.law.name
 
     @property
     def pushes_only(self):
+        """Whether the law it scales only pushes."""
         return self.law.pushes_only
 
     def force(self, delta):

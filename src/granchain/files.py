@@ -83,6 +83,7 @@ def remove_stale_temporaries(path: str | os.PathLike) -> int:
 
 
 def glob_escape(name: str) -> str:
+    """``name`` with glob's special characters escaped, to match itself only."""
     return re.sub(r"([*?\[])", r"[\1]", name)
 
 
@@ -130,6 +131,8 @@ class WriterLock:
         self.fd: int | None = None
 
     def acquire(self) -> WriterLock:
+        """Take the lock, or raise WriterLock.Locked if another live process holds it (a
+        lock file left by a dead process is taken over); returns self."""
         while True:
             fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
             try:
@@ -156,6 +159,7 @@ class WriterLock:
             return self
 
     def release(self) -> None:
+        """Give the lock back and remove its file (nothing if not held)."""
         if self.fd is None:
             return
         try:

@@ -109,6 +109,8 @@ def estimate_resources(chain: Chain, run: Run) -> dict[str, int]:
 
 
 def available_memory() -> int | None:
+    """The memory available to new allocations [bytes] (MemAvailable of /proc/meminfo), None
+    where unknown."""
     try:
         with open("/proc/meminfo") as fh:
             for line in fh:
@@ -368,6 +370,7 @@ class Simulation:
 
     @property
     def finished(self) -> bool:
+        """Whether the run has ended: completed, or failed (a fault the kernel detected)."""
         return self.state in ("completed", "failed")
 
     def advance(self, *, progress: bool = False, checkpoint=None,
@@ -445,6 +448,13 @@ class Simulation:
                 bar.close()
 
     def result(self) -> Result:
+        """The run so far as a :class:`~granchain.Result`.
+
+        Returns:
+            The samples, snapshots, probes, model, configuration, status ("interrupted" while
+            running) and diagnostics (steps, compile and run times [s], bead-steps, the kernel
+            digest) in one dataset, SI units throughout.
+        """
         chain, run, n = self.chain, self.run, self.chain.n
         diagnostics = {
             "steps": self.step_no,

@@ -67,6 +67,7 @@ class Beads:
 
     @property
     def n(self) -> int:
+        """The number of beads."""
         return int(self.masses.size)
 
     def rest_positions(self) -> np.ndarray:
@@ -95,6 +96,7 @@ class Boundary:
 
     @property
     def held(self) -> bool:
+        """Whether the end is held in place (the paper's bead 0)."""
         return self.kind == "held"
 
 
@@ -119,6 +121,7 @@ class Excitation:
         raise NotImplementedError
 
     def as_dict(self) -> dict:
+        """The excitation as result files record it: its kind and parameters (SI units)."""
         raise NotImplementedError
 
 
@@ -136,6 +139,7 @@ class WallDisplacement(Excitation):
         return u0, np.zeros(beads.n)
 
     def as_dict(self):
+        """{"kind": "wall", "delta0": the wall's displacement [m]}."""
         return {"kind": self.kind, "delta0": self.delta0}
 
 
@@ -163,6 +167,7 @@ class Striker(Excitation):
         return np.zeros(beads.n), v0
 
     def as_dict(self):
+        """{"kind": "striker", "velocity" [m/s], "mass" [kg]}."""
         return {"kind": self.kind, "velocity": self.velocity, "mass": self.mass}
 
 
@@ -177,6 +182,7 @@ class VelocityKick(Excitation):
 
     @property
     def moves_first_bead(self) -> bool:
+        """Whether bead 0 is among the beads given the velocity."""
         return 0 in self.beads_moved
 
     def initial_state(self, beads):
@@ -185,6 +191,7 @@ class VelocityKick(Excitation):
         return np.zeros(beads.n), v0
 
     def as_dict(self):
+        """{"kind": "velocity", "beads": the beads kicked, "velocity" [m/s]}."""
         return {"kind": self.kind, "beads": list(self.beads_moved), "velocity": self.velocity}
 
 
@@ -209,6 +216,7 @@ class ForcePulse(Excitation):
         return 2.0 * self.peak * self.duration / math.pi
 
     def as_dict(self):
+        """{"kind": "force", "peak" [N], "duration" [s]}."""
         return {"kind": self.kind, "peak": self.peak, "duration": self.duration}
 
 
@@ -231,6 +239,7 @@ class InitialState(Excitation):
         return u0, v0
 
     def as_dict(self):
+        """{"kind": "initial"}: the state itself is stored as result variables."""
         return {"kind": self.kind}  # the arrays are stored as result variables
 
 
@@ -294,10 +303,12 @@ class ChainModel:
 
     @property
     def n(self) -> int:
+        """The number of beads."""
         return self.beads.n
 
     @property
     def masses(self) -> np.ndarray:
+        """The bead masses [kg], one per bead."""
         return self.beads.masses
 
     @property
@@ -403,6 +414,7 @@ class ChainModel:
 
     @property
     def loaded(self) -> bool:
+        """Whether a static precompression loads the chain."""
         return self.precompression > 0.0
 
     def kernel_law(self):

@@ -41,6 +41,19 @@ def verlet_velocity(dt, law, y, inv_mass, lo=1, hi=None):
 
 
 def rk4_step(dt, law, y, inv_mass, lo=1, hi=None):
+    """One classical RK4 step in plain numpy (the test oracle of the compiled RK4).
+
+    Args:
+        dt: the time step [s].
+        law: the contact law (a :class:`~granchain.contact.ContactLaw`).
+        y: the state [2, n]: displacements [m] and velocities [m/s].
+        inv_mass: 1/m of each bead [1/kg].
+        lo: the first bead advanced (1: bead 0 held).
+        hi: one past the last bead advanced (None: all).
+
+    Returns:
+        The state after the step, a new [2, n] array.
+    """
     u, v = y[0].copy(), y[1].copy()
     s = slice(lo, hi)
 

@@ -208,6 +208,8 @@ class Result:
 
     @property
     def config(self) -> Config:
+        """The run's configuration, rebuilt from the file's config_json (warnings already
+        given by the run are not repeated)."""
         raw = json.loads(self.data.attrs["config_json"])
         with warnings.catch_warnings():  # the run already warned about its parameters
             warnings.simplefilter("ignore")
@@ -215,10 +217,12 @@ class Result:
 
     @property
     def chain(self) -> Chain:
+        """The chain's configuration (:class:`~granchain.config.Chain`)."""
         return self.config.chain
 
     @property
     def run(self) -> Run:
+        """The run's configuration (:class:`~granchain.config.Run`)."""
         return self.config.run
 
     @property
@@ -246,14 +250,18 @@ class Result:
 
     @property
     def status(self) -> str:
+        """How the run ended: "completed", "failed" or "interrupted"."""
         return self.data.attrs["status"]
 
     @property
     def message(self) -> str:
+        """A one-line account of the status (the fault, for a failed run)."""
         return self.data.attrs["message"]
 
     @property
     def diagnostics(self) -> dict[str, Any]:
+        """The run's diagnostics (the file's diag_* attributes without the prefix): steps,
+        compile_s and run_s [s], bead_steps, the kernel digest, ..."""
         return {k[5:]: v for k, v in self.data.attrs.items() if k.startswith("diag_")}
 
     def summary(self) -> dict[str, Any]:
@@ -395,6 +403,9 @@ class Result:
 
 
 def atomic_write_dataset(data: xr.Dataset, path: Path, *, replace: bool = True) -> None:
+    """Write ``data`` to ``path`` as NetCDF4 (h5netcdf, variables above 1024 values
+    gzip-compressed) through a temporary file renamed into place, so that no half-written
+    file is ever seen; ``replace``: whether an existing file may be replaced."""
     encoding = {name: {"compression": "gzip", "compression_opts": 4}
                 for name in data.data_vars if data[name].size > 1024}
     atomic_write(path, lambda tmp: data.to_netcdf(tmp, engine=ENGINE, encoding=encoding),

@@ -115,6 +115,19 @@ def _seeds(value) -> list[int]:
 
 
 def parse_sweep(text: str, name: str = "<sweep>") -> SweepSpec:
+    """A sweep file's text parsed and checked.
+
+    Args:
+        text: the TOML text: a run's tables and a [sweep] table (grid, points, keep,
+            retries, seeds, batch).
+        name: the file's name, for error messages.
+
+    Returns:
+        The :class:`SweepSpec`: the base configuration and the points.
+
+    Raises:
+        ConfigError: a one-line account of what is wrong.
+    """
     data = parse_toml(text, name)
     sweep = data.pop("sweep", None)
     if not isinstance(sweep, dict):
@@ -193,6 +206,8 @@ def parse_sweep(text: str, name: str = "<sweep>") -> SweepSpec:
 
 
 def load_sweep(path: str | Path) -> SweepSpec:
+    """The sweep file at ``path`` (see :func:`parse_sweep`); a file that cannot be read is a
+    ConfigError."""
     path = Path(path)
     try:
         text = path.read_text()

@@ -56,9 +56,12 @@ class Case:
 
     @property
     def passed(self) -> bool:
+        """Whether ours is within the tolerance of expected."""
         return bool(abs(self.ours - self.expected) <= self.tolerance)
 
     def summary(self) -> dict:
+        """The case as summary.json records it: every field but the curves, with passed and
+        the difference."""
         out = {k: v for k, v in asdict(self).items() if k != "curves"}
         out["passed"] = self.passed
         out["difference"] = self.ours - self.expected
@@ -97,6 +100,8 @@ def toda_soliton(t, n, start, kappa=1.0):
 
 
 def case_toda(quick: bool) -> Case:
+    """Toda lattice (a = b = m = 1): RK4 against the exact one-soliton solution, kappa = 1.
+    Toda lattice (a = b = m = 1): RK4 against the exact one-soliton solution, kappa = 1."""
     n, start, t_end = (100, 30, 20.0) if quick else (160, 40, 40.0)
     unit_mass = {"radius": 0.5, "density": 1.0 / (4.0 / 3.0 * math.pi * 0.125)}
     _, res = _simulate({"chain": {"n": n, **unit_mass}, "contact": {"law": "toda", "a": 1.0,
@@ -119,6 +124,7 @@ def case_toda(quick: bool) -> Case:
 
 
 def case_harmonic_chain(quick: bool) -> Case:
+    """The paper's harmonic chain (r = 1): Gear5 against the exact normal-mode solution."""
     from .analysis import harmonic_chain_displacements
 
     n, t = (300, 1e-3) if quick else (1500, 4e-3)
@@ -194,6 +200,8 @@ def case_no_tension_lammps(quick: bool) -> Case:
 
 
 def case_nesterenko(quick: bool) -> Case:
+    """Hertz striker of a bead's mass: the solitary wave's speed against Nesterenko's
+    long-wave solution."""
     cfg, res = _hertz_striker(1.0, steps=12000 if quick else 16000)
     chain = cfg.chain
     a = 2 * STEEL["radius"]
@@ -223,6 +231,8 @@ def case_nesterenko(quick: bool) -> Case:
 
 
 def case_hertz_symmetry(quick: bool) -> Case:
+    """Hertz: the solitary wave's energy share at v0 = 1 and 1e-3 m/s, equal by the law's
+    scaling symmetry."""
     shares = []
     for v0 in (1.0, 1e-3):
         cfg, res = _hertz_striker(v0, steps=8000 if quick else 16000)
@@ -342,10 +352,14 @@ def _dashpot_case(rule: str) -> Case:
 
 
 def case_dashpot_force(quick: bool) -> Case:
+    """Two beads through a spring and dashpot, contact ending with its force: e against its
+    closed form."""
     return _dashpot_case("force")
 
 
 def case_dashpot_overlap(quick: bool) -> Case:
+    """Two beads through a spring and dashpot, contact ending with its overlap: e against
+    the textbook closed form."""
     return _dashpot_case("overlap")
 
 
@@ -370,6 +384,8 @@ def kuwabara_kono_restitution(prefactor, mass, gamma, v):
 
 
 def case_kuwabara_kono(quick: bool) -> Case:
+    """Two beads under Kuwabara-Kono's law: the coefficient of restitution against
+    solve_ivp."""
     gamma, v = 2e-6, 0.5
     cfg, res, e = _two_beads({**HERTZ, "viscous": gamma}, "rk4", 2e-9, t_end=1e-4,
                              velocity=v, chain=STEEL, run={"sensors": [0]})
@@ -407,6 +423,7 @@ def case_kuwabara_kono_one_fifth(quick: bool) -> Case:
 
 
 def case_unequal_spheres(quick: bool) -> Case:
+    """Hertz, steel on aluminium spheres: the contact duration against its closed form."""
     from scipy.special import gamma as gamma_fn
 
     from .contact import hertz_prefactor
