@@ -56,8 +56,16 @@ class LyapunovEstimate:
 
     def predictability_time(self, relative_error: float = 2.0**-52,
                             amplitude: float = 1.0) -> float:
-        """How long [s] an error of ``relative_error`` (of delta0; default float64's
-        rounding) takes to grow to ``amplitude`` (of delta0) at this exponent."""
+        """How long an error takes to grow to a given size at this exponent.
+
+        Args:
+            relative_error: the initial error, in units of delta0 (default float64's
+                rounding).
+            amplitude: the size it grows to, in units of delta0.
+
+        Returns:
+            ln(amplitude / relative_error) / (exponent omega) [s].
+        """
         return math.log(amplitude / relative_error) / (self.exponent * self.omega)
 
 
@@ -99,11 +107,29 @@ def lyapunov_exponent(chain: Chain | None = None, *, t_start: float = 4e-3,
                       t_end: float = 1.4e-2, interval: float = 2e-4,
                       separation: float = 1e-9, dt: float = 1e-6, blocks: int = 5,
                       transient: int = 2, seed: int = 0) -> LyapunovEstimate:
-    """The largest Lyapunov exponent of ``chain`` (the paper's by default) over
-    [t_start, t_end] [s], from trajectories ``separation`` x delta0 apart, renormalised
-    every ``interval`` [s]; the first ``transient`` intervals (a random perturbation
-    turning towards the most unstable direction) are left out of the mean. See the
-    module for the uncertainty's parts."""
+    """The largest Lyapunov exponent of a chain, from two nearby trajectories.
+
+    Both are run with the events integrator and renormalised to their initial distance
+    every ``interval``; the first ``transient`` intervals (a random perturbation turning
+    towards the most unstable direction) are left out of the mean. See the module for
+    the uncertainty's parts.
+
+    Args:
+        chain: the chain (None: the paper's).
+        t_start: when the perturbation is made [s].
+        t_end: when the measurement ends [s].
+        interval: the time between two renormalisations [s].
+        separation: the trajectories' distance after each renormalisation, in units
+            of delta0.
+        dt: the events integrator's step [s].
+        blocks: the number of blocks whose means give the statistical part.
+        transient: the intervals left out at the start.
+        seed: the seed of the random perturbation's direction.
+
+    Returns:
+        A :class:`LyapunovEstimate`: the exponent in units of omega = sqrt(k/m), with
+        its statistical and systematic parts.
+    """
     chain = Chain() if chain is None else chain
     if chain.contact.law != "bilinear":
         raise ValueError("lyapunov_exponent needs the events integrator's bilinear law")

@@ -966,7 +966,18 @@ def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any
 
 
 def config_from_dict(data: dict[str, Any]) -> Config:
-    """Validate a configuration dictionary ({'chain': {...}, 'run': {...}})."""
+    """Validate a configuration given as a dictionary.
+
+    Args:
+        data: the TOML tables as a dict, e.g. ``{"chain": {"n": 500}, "contact": {...},
+            "run": {"t_end": 2e-3}}``; missing keys take their defaults.
+
+    Returns:
+        The validated :class:`Config`.
+
+    Raises:
+        ConfigError: (one line) as :func:`load_config`.
+    """
     for section, body in data.items():
         if section not in SECTIONS:
             close = difflib.get_close_matches(section, list(SECTIONS), n=1)
@@ -988,7 +999,20 @@ def config_from_dict(data: dict[str, Any]) -> Config:
 
 
 def load_config(path: str | Path | None = None, overrides: list[str] | None = None) -> Config:
-    """Read a TOML file (None: the built-in defaults) and apply ``--set`` overrides."""
+    """Read a configuration file.
+
+    Args:
+        path: the TOML file (None: the built-in defaults, the paper's run).
+        overrides: ``table.key=value`` strings, as ``--set`` takes them, applied after
+            the file (e.g. ``["run.t_end=2e-3", "chain.n=500"]``).
+
+    Returns:
+        The validated :class:`Config`.
+
+    Raises:
+        ConfigError: (one line) an unreadable file, bad TOML, an unknown key or a value
+            out of its range, naming the key and the range allowed.
+    """
     data: dict[str, Any] = {}
     if path is not None:
         path = Path(path)

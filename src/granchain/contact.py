@@ -279,8 +279,20 @@ class PowerContact(ContactLaw):
 
 def hertz_prefactor(young: float, poisson: float, radius_1: float, radius_2: float,
                     young_2: float | None = None, poisson_2: float | None = None) -> float:
-    """A = (4/3) E* sqrt(R_eff) [N/m^(3/2)] of two elastic spheres: 1/E* = (1 - nu1^2)/E1 +
-    (1 - nu2^2)/E2, 1/R_eff = 1/R1 + 1/R2 (R2 = inf: a flat wall)."""
+    """Hertz's prefactor of two elastic spheres, F = A delta^(3/2).
+
+    Args:
+        young: Young's modulus E1 [Pa] of the first sphere.
+        poisson: its Poisson's ratio nu1 [1].
+        radius_1: its radius R1 [m].
+        radius_2: the second's radius R2 [m] (inf: a flat wall).
+        young_2: the second's Young's modulus E2 [Pa] (None: E1).
+        poisson_2: the second's Poisson's ratio nu2 (None: nu1).
+
+    Returns:
+        A = (4/3) E* sqrt(R_eff) [N/m^(3/2)], with 1/E* = (1 - nu1^2)/E1 +
+        (1 - nu2^2)/E2 and 1/R_eff = 1/R1 + 1/R2.
+    """
     young_2 = young if young_2 is None else young_2
     poisson_2 = poisson if poisson_2 is None else poisson_2
     e_star = 1.0 / ((1.0 - poisson**2) / young + (1.0 - poisson_2**2) / young_2)

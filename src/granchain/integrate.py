@@ -67,9 +67,18 @@ def simulate(chain: Chain | None = None, *, initial: tuple[Any, Any] | None = No
 
 
 def rerun(result: Result, *, progress: bool = False, **run_parameters) -> Result:
-    """Run again what ``result`` ran (its chain, run parameters and a user's initial state,
-    all read from the result), with ``run_parameters`` changed if given: the same
-    configuration gives the same bits."""
+    """Run again what a result ran: the same configuration gives the same bits.
+
+    Args:
+        result: a :class:`Result` (e.g. from :func:`granchain.load`); its chain, run
+            parameters, per-bead arrays and a user's initial state are read from it.
+        progress: show a progress bar.
+        **run_parameters: fields of :class:`~granchain.config.Run` to change (e.g.
+            ``dt=5e-9``); none: the same run.
+
+    Returns:
+        The new :class:`Result`.
+    """
     run = Run(**{**result.run.model_dump(), **run_parameters}) if run_parameters \
         else result.run
     beads = result.beads if result.chain.masses or result.chain.radii else None
@@ -83,9 +92,22 @@ def run_simulation(chain: Chain, run: Run, *, initial=None, progress: bool = Fal
                    checkpoint_every: float = 60.0, beads=None) -> Result:
     """:func:`simulate` for an already validated (chain, run) pair.
 
-    With ``checkpoint`` the full state is written there every ``checkpoint_every``
-    seconds of wall time and when the run is interrupted (Ctrl-C, SIGTERM); see
-    :class:`Simulation` to resume from it.
+    Args:
+        chain: the chain's configuration (:class:`~granchain.config.Chain`).
+        run: the run's (:class:`~granchain.config.Run`).
+        initial: optional (u0 [m], v0 [m/s]) arrays of n replacing the excitation's
+            initial state.
+        progress: show a progress bar.
+        checkpoint: a file the full state is written to every ``checkpoint_every``
+            seconds of wall time and when the run is interrupted (Ctrl-C, SIGTERM); see
+            :class:`Simulation` to resume from it.
+        checkpoint_every: the wall time between two checkpoints [s].
+        beads: the beads (:class:`~granchain.model.Beads`) as a result stored them,
+            instead of reading chain.masses and chain.radii again.
+
+    Returns:
+        The :class:`Result`; its status says whether the run completed, failed or was
+        interrupted.
     """
     sim = Simulation(chain, run, initial=initial, beads=beads)
     sim.advance(progress=progress, checkpoint=checkpoint, checkpoint_every=checkpoint_every)
@@ -376,12 +398,22 @@ class Simulation:
     def advance(self, *, progress: bool = False, checkpoint=None,
                 checkpoint_every: float = 60.0,
                 signals: tuple[int, ...] = (signal.SIGINT,)) -> str:
-        """Run to the end (or to a fault, or until interrupted); return the state.
+        """Run to the end, to a fault, or until interrupted.
 
         On KeyboardInterrupt, or one of ``signals`` (Ctrl-C; the CLI adds SIGTERM), the
         state is "interrupted", a checkpoint is written when ``checkpoint`` is set, and
         the exception is not re-raised. The signals take effect between two segments
         (at most ~0.25 s later), where everything recorded agrees with the state.
+
+        Args:
+            progress: show a progress bar (steps, simulated time, time left).
+            checkpoint: a file to write the state to every ``checkpoint_every``
+                seconds of wall time and on interruption (None: no checkpoints).
+            checkpoint_every: the wall time between two checkpoints [s].
+            signals: the signals that interrupt the run cleanly.
+
+        Returns:
+            The state: "completed", "failed" or "interrupted".
         """
         bar = None
         if progress:
@@ -518,8 +550,16 @@ class Simulation:
 
     def save_checkpoint(self, path, *, overwrite: bool = False) -> Path:
         """Write the complete state atomically (temporary file, fsync, rename), with a
-        SHA-256 of its contents. A file at ``path`` that is not this run's checkpoint is
-        replaced only with ``overwrite`` (FileExistsError otherwise)."""
+        SHA-256 of its contents.
+
+        Args:
+            path: the checkpoint file (``.npz``).
+            overwrite: replace a file at ``path`` that is not this run's checkpoint
+                (without it: FileExistsError).
+
+        Returns:
+            The path written.
+        """
         path = Path(path)
         if not overwrite and not self.owns_checkpoint(path):
             raise FileExistsError(f"'{path}' exists and is not a checkpoint of this run")

@@ -285,9 +285,22 @@ class Result:
         return out
 
     def save(self, path: str | os.PathLike, *, overwrite: bool = True) -> Path:
-        """Write the result to ``path`` (NetCDF4/HDF5), atomically: a temporary file in the
-        same directory is written, flushed and renamed over ``path``, so a crash leaves
-        either the previous file or the new one, never a torn one."""
+        """Write the result to a NetCDF4/HDF5 file, atomically.
+
+        A temporary file in the same directory is written, flushed and renamed over
+        ``path``, so a crash leaves either the previous file or the new one, never a
+        torn one.
+
+        Args:
+            path: the file to write.
+            overwrite: whether an existing file may be replaced.
+
+        Returns:
+            The path written.
+
+        Raises:
+            FileExistsError: ``path`` exists and ``overwrite`` is False.
+        """
         path = Path(path)
         try:
             atomic_write_dataset(self.data, path, replace=overwrite)
@@ -348,31 +361,77 @@ class Result:
 
     # -- quick looks (granchain.plots): each returns the matplotlib Axes it drew on
     def plot_spacetime(self, ax=None, field: str = "v", beads: int | None = None):
-        """Space-time diagram of v [m/s] (or u [m]) from the snapshots."""
+        """Space-time diagram of the snapshots: beads across, time up.
+
+        Args:
+            ax: the matplotlib Axes to draw in (None: a new figure's).
+            field: "v" (velocities [m/s]) or "u" (displacements [m]).
+            beads: the first so many beads (None: up to one beyond the farthest that
+                moved).
+
+        Returns:
+            The matplotlib Axes drawn in.
+        """
         from . import plots
 
         return plots.spacetime(self, ax, field, beads)
 
     def plot_profile(self, t: float | None = None, ax=None, field: str = "v"):
-        """v [m/s] (or u [m]) along the chain at the snapshot nearest t [s]."""
+        """The profile along the chain at one snapshot.
+
+        Args:
+            t: the time [s]; the snapshot nearest it is drawn (None: the last).
+            ax: the matplotlib Axes to draw in (None: a new figure's).
+            field: "v" (velocities [m/s]) or "u" (displacements [m]).
+
+        Returns:
+            The matplotlib Axes drawn in.
+        """
         from . import plots
 
         return plots.profile(self, t, ax, field)
 
     def plot_front(self, ax=None, window=None):
-        """A(t) and L(t) on log-log axes with their fitted power laws."""
+        """The front's amplitude A(t) [m/s] and width L(t) [beads] on log-log axes.
+
+        Args:
+            ax: the matplotlib Axes to draw in (None: a new figure's); L goes on its
+                twin on the right.
+            window: (t_start, t_end) [s] of the power-law fits drawn (None: the
+                analysis's default window); no fit is drawn where too few samples fall
+                in it.
+
+        Returns:
+            The matplotlib Axes of A(t).
+        """
         from . import plots
 
         return plots.front(self, ax, window)
 
     def plot_energy(self, ax=None):
-        """The relative energy (or energy balance) error against time."""
+        """The relative energy error against time (the energy balance error for a
+        dissipative run).
+
+        Args:
+            ax: the matplotlib Axes to draw in (None: a new figure's).
+
+        Returns:
+            The matplotlib Axes drawn in.
+        """
         from . import plots
 
         return plots.energy(self, ax)
 
     def plot_contacts(self, ax=None):
-        """The contact map (which contacts are closed, when)."""
+        """The contact map: which contacts are closed, when (needs
+        ``run.record_contacts``).
+
+        Args:
+            ax: the matplotlib Axes to draw in (None: a new figure's).
+
+        Returns:
+            The matplotlib Axes drawn in.
+        """
         from . import plots
 
         return plots.contacts(self, ax)
@@ -382,9 +441,16 @@ class Result:
         return isinstance(other, Result) and self.data.identical(other.data)
 
     def same_bits(self, other: Result) -> bool:
-        """Whether ``other`` ran the same configuration and model to the same numbers: every
-        variable and coordinate equal to the bit (NaN equal to NaN), the configuration and
-        the model equal; when and how fast each ran may differ."""
+        """Whether ``other`` ran the same configuration and model to the same numbers.
+
+        Args:
+            other: another :class:`Result`.
+
+        Returns:
+            True when every variable and coordinate is equal to the bit (NaN equal to
+            NaN) and the configuration and the model are equal; when and how fast each
+            ran may differ (``==`` compares those attributes too).
+        """
         a, b = self.data, other.data
         if (set(a.variables) != set(b.variables)
                 or a.attrs.get("config_json") != b.attrs.get("config_json")
@@ -435,8 +501,16 @@ REQUIRED_VARIABLES = ("energy", "energy_error", "front_index", "front_amplitude"
 def load(path: str | os.PathLike) -> Result:
     """Read a result written by :meth:`Result.save`.
 
-    Raises ConfigError (one line) for a file that is missing, unreadable, or not a
-    granchain result: its configuration must validate and its variables be there."""
+    Args:
+        path: the result file (NetCDF4/HDF5).
+
+    Returns:
+        The :class:`Result`, its data loaded into memory.
+
+    Raises:
+        ConfigError: (one line) the file is missing, unreadable, or not a granchain
+            result: its configuration must validate and its variables be there.
+    """
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"result file '{path}' does not exist")
