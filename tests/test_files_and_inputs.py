@@ -464,12 +464,12 @@ def test_a_checkpoint_of_the_previous_format_is_refused_by_its_version(tmp_path,
                                                                         valid_checkpoint):
     arrays, _, _ = valid_checkpoint
     meta = json.loads(bytes(arrays["meta"]).decode())
-    old = dict(meta, format_version=11)  # format 11: no switch log
-    mutated = {name: a for name, a in arrays.items() if name != "event_log"}
+    old = dict(meta, format_version=12)  # format 12: no per-contact dissipation
+    mutated = {name: a for name, a in arrays.items() if name != "per_contact"}
     mutated["meta"] = np.frombuffer(json.dumps(old).encode(), dtype=np.uint8)
     with open(tmp_path / "old.ck", "wb") as fh:
         np.savez(fh, **mutated)
-    with pytest.raises(gc.ConfigError, match="format version 11; this granchain reads 12"):
+    with pytest.raises(gc.ConfigError, match="format version 12; this granchain reads 13"):
         Simulation.from_checkpoint(tmp_path / "old.ck")
 
 
