@@ -102,12 +102,17 @@ def test_a_dissipative_chain_balances_its_energy_and_resumes_to_the_bit(
         assert np.array_equal(again.data[name].values, whole.data[name].values), name
 
 
-def test_an_elastic_chain_records_that_no_contact_dissipates():
+def test_an_elastic_chain_records_that_no_contact_dissipates(tmp_path):
+    from granchain import load
+
     cfg = config_from_dict({"chain": {"n": 20}, "run": {
         "t_end": 2e-5, "record_dissipation": True}})
     result = run_simulation(cfg.chain, cfg.run)
-    assert result.data.contact_dissipated.values.tolist() == [0.0] * 19
-    assert result.data.wall_dissipated.attrs["units"] == "J"
+    result.save(tmp_path / "r.nc")
+    data = load(tmp_path / "r.nc").data
+    assert data.contact_dissipated.values.tolist() == [0.0] * 19
+    assert data.wall_dissipated.values.tolist() == [0.0, 0.0]
+    assert data.wall_dissipated.attrs["units"] == "J" and data.end.attrs["units"] == "1"
 
 
 # -- a wall whose contact dissipates
@@ -179,8 +184,8 @@ def test_a_dissipating_wall_restitutes_and_the_energy_balances():
     # per end and contact: the wall takes the spring's energy too as its overlap closes
     # under a clipped force, so all the bead lost, m V^2 (1 - e^2) / 2; bead 1, flying
     # back, then hits bead 0, whose contact takes the rest by the run's end (40 us)
-    assert float(d.wall_dissipated.sel(end="left")) == 0.0
-    wall = float(d.wall_dissipated.sel(end="right"))
+    assert float(d.wall_dissipated.sel(end=0)) == 0.0  # the left end: no wall
+    wall = float(d.wall_dissipated.sel(end=1))
     assert wall == pytest.approx(0.5 * mass * V**2 * (1 - e**2), rel=1e-6)
     shared = float(d.contact_dissipated[0])
     assert shared > 0.1 * wall

@@ -64,7 +64,7 @@ def test_every_parameter_and_variable_carries_cf_units(tmp_path):
     assert parameters and set(parameters) <= set(units)
     numeric = [k for k in parameters if not isinstance(data.attrs[k], str)]
     switches = ("run_window", "run_record_contacts", "run_flush_subnormals",
-                "run_record_maxima")
+                "run_record_maxima", "run_record_dissipation")
     assert all(units[k] for k in numeric if k not in switches), units
     assert units["chain_stiffness"] == "N m-1" and units["chain_density"] == "kg m-3"
     for name in list(data.data_vars) + list(data.coords):

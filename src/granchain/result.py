@@ -72,8 +72,9 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
                 "long_name": "energy the contact dissipated over the run (trapezoid of its "
                              "power each step, with the end correction; with "
                              "wall_dissipated, the terms of dissipated)", "units": "J"})
-            coords_extra["end"] = ("end", np.array(["left", "right"]), {
-                "long_name": "end of the chain"})
+            coords_extra["end"] = ("end", np.array([0, 1]), {
+                "long_name": "end of the chain: 0 the left (bead 0), 1 the right (bead N-1)",
+                "units": "1"})
             data_vars["wall_dissipated"] = ("end", per_contact[n - 1:].copy(), {
                 "long_name": "energy the wall at this end dissipated over the run (0 without "
                              "a damped wall)", "units": "J"})
