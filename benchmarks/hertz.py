@@ -4,7 +4,11 @@ Run: python benchmarks/hertz.py [--steps 20000] [--repeat 3] [--skip-lammps]
 
 1. Kernel: velocity Verlet per bead-step, Hertz (F = A delta^(3/2)) against the paper's
    bilinear law on the same 1500-bead chain, every bead computed (window off), runs
-   alternating (A B A B ...): medians and their ratio.
+   alternating (A B A B ...): medians and their ratio. Beside it, what the one square
+   root per contact and step costs alone (a vectorised loop of A d sqrt(d) against the
+   same loop of A d d, over the same overlaps): bilinear plus that is about the least a
+   Hertz step can cost, and its ratio to the bilinear step about the least the Hertz /
+   bilinear ratio can be on this CPU.
 2. LAMMPS (`pair_style gran/hertz/history` with no damping and no friction, Kn = A /
    sqrt(R_eff) so that its force Kn sqrt(R_eff) delta^(3/2) is ours): physics check (the
    fastest bead and its velocity after the same Verlet steps agree to 1e-8 relative), then
@@ -41,6 +45,42 @@ def kernel_ns(law: str, steps: int) -> float:
     res = gc.simulate(chain(law), t_end=steps * DT, dt=DT, integrator="verlet",
                       snapshots=[steps * DT], window=False, sample_every=steps * DT)
     return res.diagnostics["run_s"] / (steps * N) * 1e9
+
+
+def sqrt_cost_ns(steps: int) -> float:
+    """ns per bead that the square root of A d sqrt(d), d = max(u_i - u_{i+1}, 0), adds
+    to the same vectorised loop computing A d d: what Hertz's force costs beyond a
+    polynomial one."""
+    from numba import njit
+
+    @njit(cache=False, fastmath=False)
+    def with_sqrt(u, out, prefactor, steps):
+        for _ in range(steps):
+            for i in range(u.size - 1):
+                d = max(u[i] - u[i + 1], 0.0)
+                out[i] = prefactor * (d * np.sqrt(d))
+            u[0] += 1e-30  # a dependency between steps: the loop is not hoisted
+        return out[0]
+
+    @njit(cache=False, fastmath=False)
+    def without(u, out, prefactor, steps):
+        for _ in range(steps):
+            for i in range(u.size - 1):
+                d = max(u[i] - u[i + 1], 0.0)
+                out[i] = prefactor * (d * d)
+            u[0] += 1e-30
+        return out[0]
+
+    rng = np.random.default_rng(0)
+    u = np.cumsum(rng.uniform(-1e-6, 0.0, N))  # overlaps of both signs
+    out = np.empty(N - 1)
+    times = {}
+    for kernel in (with_sqrt, without):
+        kernel(u, out, 1e10, 10)
+        t0 = time.perf_counter()
+        kernel(u, out, 1e10, steps)
+        times[kernel] = (time.perf_counter() - t0) / (steps * N) * 1e9
+    return times[with_sqrt] - times[without]
 
 
 def lammps_run(lmp: str, steps: int) -> dict:
@@ -80,6 +120,12 @@ def main():
     print(f"1. Verlet, {N} beads, {args.steps} steps: hertz {h:.3f} ns/bead-step, bilinear "
           f"{b:.3f}; hertz / bilinear = {h / b:.2f} (target <= 1.5)")
     figure("verlet, Hertz / bilinear per bead-step", h / b, "x", "target <= 1.5")
+    root = statistics.median(sqrt_cost_ns(args.steps) for _ in range(args.repeat))
+    print(f"   one square root per contact adds {root:.3f} ns/bead to a vectorised force "
+          f"loop: bilinear + that = {(b + root) / b:.2f}x the bilinear step, about the "
+          f"least a Hertz step can cost here (measured {h / b:.2f}x)")
+    figure("(bilinear + one square root per contact) / bilinear", (b + root) / b, "x",
+           "about the least Hertz / bilinear can be on this CPU")
 
     lmp = shutil.which("lmp") or shutil.which("lmp_serial")
     if args.skip_lammps or lmp is None:
