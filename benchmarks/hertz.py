@@ -5,10 +5,10 @@ Run: python benchmarks/hertz.py [--steps 20000] [--repeat 3] [--skip-lammps]
 1. Kernel: velocity Verlet per bead-step, Hertz (F = A delta^(3/2)) against the paper's
    bilinear law on the same 1500-bead chain, every bead computed (window off), runs
    alternating (A B A B ...): medians and their ratio. Beside it, what the one square
-   root per contact and step costs alone (a vectorised loop of A d sqrt(d) against the
-   same loop of A d d, over the same overlaps): bilinear plus that is about the least a
-   Hertz step can cost, and its ratio to the bilinear step about the least the Hertz /
-   bilinear ratio can be on this CPU.
+   root per contact and step costs in a loop that does little else (a vectorised loop
+   of A d sqrt(d) against the same loop of A d d, over the same overlaps), the part of
+   Hertz's cost that no arrangement of the loop removes while it takes an IEEE square
+   root (in the full step it overlaps with other work, so it is not a lower bound).
 2. LAMMPS (`pair_style gran/hertz/history` with no damping and no friction, Kn = A /
    sqrt(R_eff) so that its force Kn sqrt(R_eff) delta^(3/2) is ours): physics check (the
    fastest bead and its velocity after the same Verlet steps agree to 1e-8 relative), then
@@ -122,10 +122,10 @@ def main():
     figure("verlet, Hertz / bilinear per bead-step", h / b, "x", "target <= 1.5")
     root = statistics.median(sqrt_cost_ns(args.steps) for _ in range(args.repeat))
     print(f"   one square root per contact adds {root:.3f} ns/bead to a vectorised force "
-          f"loop: bilinear + that = {(b + root) / b:.2f}x the bilinear step, about the "
-          f"least a Hertz step can cost here (measured {h / b:.2f}x)")
-    figure("(bilinear + one square root per contact) / bilinear", (b + root) / b, "x",
-           "about the least Hertz / bilinear can be on this CPU")
+          f"loop that does little else ({root / b:.2f}x the bilinear step; in the Hertz "
+          f"step it overlaps with the rest: Hertz - bilinear = {h - b:.3f} ns)")
+    figure("one square root per contact, alone", root, "ns/bead",
+           f"Hertz - bilinear per bead-step: {h - b:.3g} ns")
 
     lmp = shutil.which("lmp") or shutil.which("lmp_serial")
     if args.skip_lammps or lmp is None:
