@@ -588,7 +588,10 @@ def _quiet_local_cluster(factory, **kwargs):
     import signal
     import threading
 
-    kwargs.setdefault("silence_logs", logging.ERROR)
+    # the sweep reports what fails itself (a point's status and message, a worker lost);
+    # the cluster's own errors, such as a worker's heartbeat to a scheduler closing after
+    # Ctrl-C (a traceback, seen once), are no news to the user
+    kwargs.setdefault("silence_logs", logging.CRITICAL)
     if threading.current_thread() is not threading.main_thread():
         return factory(**kwargs)
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
