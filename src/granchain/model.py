@@ -25,7 +25,15 @@ from .contact import ContactLaw, ScaledContact, overlap_at_energy
 
 
 def sphere_mass(radius: float, density: float) -> float:
-    """m = rho 4/3 pi R^3 [kg] (inf when R^3 overflows float64)."""
+    """The mass of a sphere.
+
+    Args:
+        radius: R [m].
+        density: rho [kg/m^3].
+
+    Returns:
+        m = rho 4/3 pi R^3 [kg] (inf when R^3 overflows float64).
+    """
     try:
         return density * 4.0 / 3.0 * math.pi * radius**3
     except OverflowError:
@@ -33,13 +41,31 @@ def sphere_mass(radius: float, density: float) -> float:
 
 
 def long_wave_speed(radius: float, stiffness: float, mass: float) -> float:
-    """Sound speed c_s = 2R sqrt(k/m) of a chain of equal beads in contact [m/s]."""
+    """The long-wave sound speed of a chain of equal beads in contact.
+
+    Args:
+        radius: the beads' radius R [m].
+        stiffness: the contacts' stiffness k [N/m] (a loaded Hertz chain: its
+            linearised stiffness).
+        mass: the beads' mass m [kg].
+
+    Returns:
+        c_s = 2R sqrt(k/m) [m/s].
+    """
     return 2.0 * radius * math.sqrt(stiffness / mass)
 
 
 def highest_frequency(max_stiffness: float, min_mass: float) -> float:
-    """Highest angular frequency of a chain, 2 sqrt(k_max / m_min) [rad/s]: the top of the
-    linear spectrum of equal beads, and a bound for unequal ones."""
+    """The highest angular frequency of a chain: the top of the linear spectrum of equal
+    beads, and a bound for unequal ones (it sets the stability limit of dt).
+
+    Args:
+        max_stiffness: the stiffest contact's k_max [N/m].
+        min_mass: the lightest bead's m_min [kg].
+
+    Returns:
+        omega_max = 2 sqrt(k_max / m_min) [rad/s].
+    """
     return 2.0 * math.sqrt(max_stiffness / min_mass) if min_mass > 0 else math.inf
 
 

@@ -429,7 +429,15 @@ def verify_points(path: str | Path) -> tuple[list[bool], int]:
 
 
 def open_sweep(path: str | Path):
-    """The sweep store as an xarray Dataset (loaded)."""
+    """A sweep store, loaded.
+
+    Args:
+        path: the Zarr store :func:`run_sweep` wrote.
+
+    Returns:
+        An xarray Dataset with a ``point`` dimension: the swept parameters as
+        coordinates, the scalars of each point (SI units) and its ``status``.
+    """
     import xarray as xr
 
     path = Path(path)
@@ -460,10 +468,26 @@ def open_sweep(path: str | Path):
 def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
               workers: int | None = None, resume: bool = False, force: bool = False,
               progress: bool = True, log=print) -> dict:
-    """Run every pending point of ``spec`` on Dask and write it to the store ``out``.
+    """Run every pending point of a sweep on Dask and write each to a Zarr store.
 
-    ``scheduler``: address of an existing dask.distributed scheduler; default a
-    LocalCluster with ``workers`` processes (one per core), closed at the end.
+    Args:
+        spec: the sweep (:func:`load_sweep`).
+        out: the Zarr store written point by point (a directory).
+        scheduler: the address of a running dask.distributed scheduler (None: a
+            LocalCluster of ``workers`` processes, closed at the end).
+        workers: the LocalCluster's processes (None: one per core).
+        resume: finish the sweep in ``out``: only points missing there, or whose
+            stored digest does not check, are run.
+        force: replace an existing store (only a Zarr store is ever removed).
+        progress: show a progress bar.
+        log: where the one-line messages go (``print`` by default).
+
+    Returns:
+        ``{"done": points stored, "failed": points whose run failed}``.
+
+    Raises:
+        ConfigError: (one line) ``out`` exists without ``resume`` or ``force``, is not
+            a Zarr store, or holds another sweep.
     """
     import shutil
 
@@ -674,10 +698,21 @@ def colour_range(values, uncertainty: float | None) -> tuple[float, float, str |
 
 
 def plot_sweep(ds, y: str, x: str, x2: str | None = None):
-    """A scalar ``y`` against one swept parameter (lines, one per value of ``x2``, with
-    error bars where ``y`` has an uncertainty) or a heat map against two (``x2`` given
-    and both gridded), whose colours span at least +-2 x the uncertainty
-    (:func:`colour_range`). Axes carry the units of the parameters and of ``y``."""
+    """A scalar of a sweep against one or two swept parameters.
+
+    Against one: lines, one per value of ``x2``, with error bars where ``y`` has an
+    uncertainty. Against two (``x2`` given and both gridded): a heat map whose colours
+    span at least +-2 x the uncertainty (:func:`colour_range`). Axes carry the units
+    of the parameters and of ``y``.
+
+    Args:
+        ds: the sweep (:func:`open_sweep`).
+        y: the scalar plotted (e.g. ``"alpha"``).
+        x: the swept parameter across (e.g. ``"chain.stiffness"``).
+        x2: a second swept parameter (lines or the heat map's other axis).
+
+    Returns:
+        The matplotlib Axes drawn in."""
     from .figures.common import new, style
 
     xs = _coordinate_name(x)

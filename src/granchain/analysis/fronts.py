@@ -38,7 +38,17 @@ class PowerLawFit:
 
 
 def power_law_fit(t, y, t_min: float, t_max: float) -> PowerLawFit:
-    """Fit y ~ t^p over t_min <= t <= t_max (points with y > 0 only)."""
+    """A power law fitted by least squares on log y against log t.
+
+    Args:
+        t: the times [s].
+        y: the values (any unit); only points with y > 0 are fitted.
+        t_min: the window's start [s].
+        t_max: the window's end [s].
+
+    Returns:
+        A :class:`PowerLawFit` of y ~ prefactor t^exponent.
+    """
     t = np.asarray(t, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
     sel = (t >= t_min) & (t <= t_max) & (y > 0) & (t > 0)
@@ -67,7 +77,14 @@ def amplitude_decay(result, window=None) -> PowerLawFit:
     """A(t) ~ t^(-alpha) fitted on the envelope of the local maxima of A(t).
 
     A(t) oscillates because the fastest bead changes every ~2R/c_s; the paper fits the
-    envelope of its maxima, as here. The returned exponent is the slope (-alpha).
+    envelope of its maxima, as here.
+
+    Args:
+        result: a :class:`~granchain.Result` with ``front_amplitude`` sampled.
+        window: (t_start, t_end) [s] of the fit (None: :func:`default_window`).
+
+    Returns:
+        A :class:`PowerLawFit` whose exponent is the slope, -alpha.
     """
     d = result.data
     t_pk, a_pk = local_maxima(d.t.values, d.front_amplitude.values)
@@ -80,6 +97,13 @@ def width_growth(result, window=None) -> PowerLawFit:
 
     L is a whole number of beads and steps up and down as beads join and leave the
     front; every sample is used (the steps average out on log axes).
+
+    Args:
+        result: a :class:`~granchain.Result` with ``front_width`` sampled.
+        window: (t_start, t_end) [s] of the fit (None: :func:`default_window`).
+
+    Returns:
+        A :class:`PowerLawFit` whose exponent is beta.
     """
     d = result.data
     lo, hi = window or default_window(result)
@@ -141,9 +165,18 @@ def front_speed_between_maxima(result, t1: float, t2: float) -> float:
 
 
 def front_speed_fit(result, window=None, series: str = "front_index") -> tuple[float, float]:
-    """Front speed [m/s] and its standard error from a straight-line fit of the position
-    of the front (``front_index``, or ``front_centroid`` for its centre of mass) times
-    2R against time over the window."""
+    """The front's speed from a straight-line fit of its position against time.
+
+    Args:
+        result: a :class:`~granchain.Result`.
+        window: (t_start, t_end) [s] of the fit (None: :func:`default_window`).
+        series: "front_index" (the fastest bead) or "front_centroid" (the front's
+            centre of mass), in beads; times 2R it is a position [m].
+
+    Returns:
+        (the speed [m/s], the regression's standard error of it [m/s]; the latter
+        ignores the samples' autocorrelation, see :mod:`granchain.analysis.uncertainty`).
+    """
     d = result.data
     lo, hi = window or default_window(result)
     t = d.t.values

@@ -25,7 +25,15 @@ import numpy as np
 
 
 def integrated_autocorrelation_time(r) -> float:
-    """tau = 1 + 2 sum_k rho_k over the lags before rho first turns negative [points]."""
+    """The integrated autocorrelation time of a series.
+
+    Args:
+        r: the series (e.g. a fit's residuals), evenly sampled.
+
+    Returns:
+        tau = 1 + 2 sum_k rho_k over the lags before rho first turns negative
+        [points].
+    """
     r = np.asarray(r, dtype=np.float64) - np.mean(r)
     n = r.size
     var = float(np.dot(r, r))
@@ -40,8 +48,23 @@ def integrated_autocorrelation_time(r) -> float:
 
 def block_bootstrap_slope(x, y, *, n_boot: int = 1000, block: int | None = None,
                           seed: int = 0) -> tuple[float, int]:
-    """Standard deviation of the least-squares slope of y on x under a moving-block
-    bootstrap of the (x, y) pairs, and the block length used [points]."""
+    """The spread of a least-squares slope under a moving-block bootstrap.
+
+    Args:
+        x: the abscissae (e.g. log t), in the order of time.
+        y: the ordinates (e.g. log A).
+        n_boot: the bootstrap resamples.
+        block: the block length [points] (None: twice the integrated autocorrelation
+            time of the fit's residuals, at most a quarter of the points).
+        seed: the random generator's seed (the same seed, the same result).
+
+    Returns:
+        (the standard deviation of the slope over the resamples, the block length
+        used [points]).
+
+    Raises:
+        ValueError: fewer than 4 points.
+    """
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
     n = x.size
@@ -81,14 +104,31 @@ class Uncertain:
 
 
 def systematic(value: float, by_choice: dict[str, float]) -> float:
-    """The largest ``|choice - value|`` over the finite choices (0 without any)."""
+    """The systematic part of an uncertainty: how far the analysis choices move a value.
+
+    Args:
+        value: the headline value.
+        by_choice: each choice's name and the value it gives.
+
+    Returns:
+        The largest ``|choice - value|`` over the finite choices (0 without any).
+    """
     shifts = [abs(v - value) for v in by_choice.values() if np.isfinite(v)]
     return float(max(shifts)) if shifts else 0.0
 
 
 def exponent_stat(result, quantity: str, window=None) -> tuple[float, int, int]:
-    """The block-bootstrap ``stat`` of alpha or beta (the slope of log y on log t), the
-    block length and the number of points."""
+    """The block-bootstrap ``stat`` of alpha or beta (the slope of log y on log t).
+
+    Args:
+        result: a :class:`~granchain.Result` of the paper's kind.
+        quantity: "alpha" (A ~ t^-alpha, on the envelope of A's maxima) or "beta"
+            (L ~ t^beta, on every sample).
+        window: (t_start, t_end) [s] of the fit (None: the default window).
+
+    Returns:
+        (stat, the block length [points], the number of points fitted).
+    """
     from .fronts import exponent_points
 
     t, y = exponent_points(result, quantity, window)
@@ -98,9 +138,20 @@ def exponent_stat(result, quantity: str, window=None) -> tuple[float, int, int]:
 
 def exponent_with_uncertainty(result, quantity: str, choices: dict[str, float],
                               window=None) -> Uncertain:
-    """alpha (``quantity="alpha"``, A ~ t^-alpha) or beta (L ~ t^beta) of ``result``
-    over ``window``, with its bootstrap ``stat`` and the ``sys`` of ``choices`` (name ->
-    the value that choice gives, computed by the caller)."""
+    """alpha or beta of a result with its statistical and systematic uncertainty.
+
+    Args:
+        result: a :class:`~granchain.Result` of the paper's kind.
+        quantity: "alpha" (A ~ t^-alpha) or "beta" (L ~ t^beta).
+        choices: each analysis choice's name and the value it gives (computed by the
+            caller: another window, threshold, integrator or dt).
+        window: (t_start, t_end) [s] of the fit (None: the default window).
+
+    Returns:
+        An :class:`Uncertain`: the value, its bootstrap ``stat``, the ``sys`` of
+        ``choices`` (:func:`systematic`), the choices, the block length and the number
+        of points.
+    """
     from .fronts import amplitude_decay, width_growth
 
     if quantity == "alpha":
