@@ -249,18 +249,14 @@ class Simulation:
         :meth:`_initial_totals` has the chain's (shape [rows, 0] when not recorded)."""
         from ._kernels.observe import PC_POWER, PC_SLOPE0, contact_dissipated_powers
 
-        n = u0.size
         if not self._records_per_contact():
             return np.zeros((steppers.PER_CONTACT_ROWS, 0))
+        law, n = self.model.kernel_law(), u0.size
         acc = np.zeros((steppers.PER_CONTACT_ROWS, n + 1))
-        law, h = self.model.kernel_law(), self.run.dt * 1e-3
         contact_dissipated_powers(law, u0, v0, 1.0, 0, n, acc[PC_POWER])
-        a0 = np.zeros(n)
-        from ._kernels.forces import accelerations_rated
-
-        accelerations_rated(law, u0, v0, self.inv_mass, a0, self.lo, n)
+        u_ahead, v_ahead, h = self._state_ahead(u0, v0)
         ahead = np.zeros(n + 1)
-        contact_dissipated_powers(law, u0 + h * v0, v0 + h * a0, 1.0, 0, n, ahead)
+        contact_dissipated_powers(law, u_ahead, v_ahead, 1.0, 0, n, ahead)
         acc[PC_SLOPE0] = (ahead - acc[PC_POWER]) / h
         return acc
 
@@ -284,14 +280,21 @@ class Simulation:
         multiplied by dt^2/12, far below the trapezoid's own error."""
         if not self.model.dissipative:
             return 0.0
-        from ._kernels.forces import accelerations_rated
         from ._kernels.observe import dissipated_power
 
-        law, n, h = self.model.kernel_law(), u0.size, self.run.dt * 1e-3
-        a0 = np.zeros(n)
-        accelerations_rated(law, u0, v0, self.inv_mass, a0, self.lo, n)
-        ahead = dissipated_power(law, u0 + h * v0, v0 + h * a0, 1.0, 0, n)
+        u_ahead, v_ahead, h = self._state_ahead(u0, v0)
+        ahead = dissipated_power(self.model.kernel_law(), u_ahead, v_ahead, 1.0, 0, u0.size)
         return float((ahead - now) / h)
+
+    def _state_ahead(self, u0, v0):
+        """(u + h v, v + h a, h): the state a step h = dt / 1000 along the motion from
+        t = 0, for the forward differences of the dissipated powers."""
+        from ._kernels.forces import accelerations_rated
+
+        n, h = u0.size, self.run.dt * 1e-3
+        a0 = np.zeros(n)
+        accelerations_rated(self.model.kernel_law(), u0, v0, self.inv_mass, a0, self.lo, n)
+        return u0 + h * v0, v0 + h * a0, h
 
     # -- set-up shared by a fresh start and a resumption
     def _bind(self, chain: Chain, run: Run, model: ChainModel):
