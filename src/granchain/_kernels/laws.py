@@ -776,23 +776,12 @@ def ends_dissipated_power(law, u_first, u_last, last_bead):
 
 @overload(ends_dissipated_power)
 def _ends_dissipated_power(law, u_first, u_last, last_bead):
-    left, right = _rated_wall(law, "left"), _rated_wall(law, "right")
-    if not (left or right):
+    if not (_rated_wall(law, "left") or _rated_wall(law, "right")):
         return lambda law, u_first, u_last, last_bead: 0.0
 
     def impl(law, u_first, u_last, last_bead):
-        power = 0.0
-        if left:
-            delta = law.left.static_overlap - u_first
-            rate = -law.law.velocity[0] * law.law.scale
-            power += (damped_wall_force(law.left, delta, rate)
-                      - contact_force(law.left.law, delta)) * rate
-        if right:
-            delta = u_last + law.right.static_overlap
-            rate = law.law.velocity[last_bead] * law.law.scale
-            power += (damped_wall_force(law.right, delta, rate)
-                      - contact_force(law.right.law, delta)) * rate
-        return power
+        left, right = ends_dissipated_powers(law, u_first, u_last, last_bead)
+        return left + right
     return impl
 
 
