@@ -187,7 +187,7 @@ def check_state(path, meta, arrays, sim) -> None:
                   probe_values=(n_samples, steppers.PROBE_COLUMNS + len(run.sensors)),
                   maxima=(2, n if run.record_maxima else 0), totals=(steppers.TOTALS,),
                   per_contact=(steppers.PER_CONTACT_ROWS,
-                               n + 1 if sim._records_per_contact() else 0))
+                               n + 1 if sim.records_per_contact() else 0))
     shapes["event_log"] = (0, 4)
     if sim.spec.logs_switches and arrays["work"].shape == shapes["work"]:
         try:

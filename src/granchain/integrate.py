@@ -239,7 +239,7 @@ class Simulation:
         totals[7] = 1.0
         return totals
 
-    def _records_per_contact(self) -> bool:
+    def records_per_contact(self) -> bool:
         """Whether the kernels keep each contact's dissipated energy: asked for, and the
         chain dissipates (an elastic chain's are zero: the result says so without them)."""
         return self.run.record_dissipation and self.model.dissipative
@@ -249,7 +249,7 @@ class Simulation:
         :meth:`_initial_totals` has the chain's (shape [rows, 0] when not recorded)."""
         from ._kernels.observe import PC_POWER, PC_SLOPE0, contact_dissipated_powers
 
-        if not self._records_per_contact():
+        if not self.records_per_contact():
             return np.zeros((steppers.PER_CONTACT_ROWS, 0))
         law, n = self.model.kernel_law(), u0.size
         acc = np.zeros((steppers.PER_CONTACT_ROWS, n + 1))
@@ -267,7 +267,7 @@ class Simulation:
         recorded."""
         if not self.run.record_dissipation:
             return None
-        if not self._records_per_contact():
+        if not self.records_per_contact():
             return np.zeros(self.chain.n + 1)
         from ._kernels.observe import PC_CORRECTION, PC_SUM
 
