@@ -435,8 +435,8 @@ def open_sweep(path: str | Path):
         path: the Zarr store :func:`run_sweep` wrote.
 
     Returns:
-        An xarray Dataset with a ``point`` dimension: the swept parameters as
-        coordinates, the scalars of each point (SI units) and its ``status``.
+        An xarray Dataset with a ``point`` dimension, the swept parameters as
+        coordinates, and the scalars of each point (SI units) and its ``status``.
     """
     import xarray as xr
 
@@ -483,7 +483,8 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
         log: where the one-line messages go (``print`` by default).
 
     Returns:
-        ``{"done": points stored, "failed": points whose run failed}``.
+        A dict of counts, ``done`` (the points stored) and ``failed`` (the points
+        whose run failed).
 
     Raises:
         ConfigError: (one line) ``out`` exists without ``resume`` or ``force``, is not

@@ -60,15 +60,30 @@ def power_law_fit(t, y, t_min: float, t_max: float) -> PowerLawFit:
 
 
 def local_maxima(t, y):
-    """The local maxima of a sampled curve (t_k, y_k): the envelope of an oscillation."""
+    """The local maxima of a sampled curve: the envelope of an oscillation.
+
+    Args:
+        t: the sample times [s].
+        y: the samples.
+
+    Returns:
+        (t_k, y_k) of the local maxima (scipy.signal.find_peaks).
+    """
     y = np.asarray(y, dtype=np.float64)
     idx, _ = find_peaks(y)
     return np.asarray(t)[idx], y[idx]
 
 
 def default_window(result) -> tuple[float, float]:
-    """Fit window [t_end / 14, t_end] [s]: from 1e-3 s in the paper's run, when the front
-    has crossed ~100 beads and its shape is established, to the end of the run."""
+    """The fit window of the exponents and speeds.
+
+    Args:
+        result: a :class:`~granchain.Result`.
+
+    Returns:
+        (t_end / 14, t_end) [s], from 1e-3 s in the paper's run (when the front has
+        crossed ~100 beads and its shape is established) to the end of the run.
+    """
     t_end = float(result.data.t[-1])
     return t_end / 14.0, t_end
 
@@ -111,8 +126,17 @@ def width_growth(result, window=None) -> PowerLawFit:
 
 
 def exponent_points(result, quantity: str, window=None) -> tuple[np.ndarray, np.ndarray]:
-    """The points (t [s], y) that the fit of ``quantity`` uses: "alpha", the envelope
-    maxima of A(t) [m/s]; "beta", every sample of L(t) [beads]; inside the window."""
+    """The points that the fit of alpha or beta uses.
+
+    Args:
+        result: a :class:`~granchain.Result`.
+        quantity: "alpha" (the envelope maxima of A(t) [m/s]) or "beta" (every sample
+            of L(t) [beads]).
+        window: (t_start, t_end) [s] (None: :func:`default_window`).
+
+    Returns:
+        (t [s], y) inside the window.
+    """
     d = result.data
     if quantity == "alpha":
         t, y = local_maxima(d.t.values, d.front_amplitude.values)
@@ -126,8 +150,17 @@ def exponent_points(result, quantity: str, window=None) -> tuple[np.ndarray, np.
 
 
 def front_width_of_profile(v, threshold: float, first: int = 1) -> int:
-    """Front width of one velocity profile v [m/s] at a relative threshold: the number
-    of contiguous beads around the fastest one with v > threshold * max(v)."""
+    """The front width of one velocity profile.
+
+    Args:
+        v: the beads' velocities [m/s] at one time.
+        threshold: the relative threshold (e.g. 0.01).
+        first: the first bead considered (1: bead 0, the paper's held bead, left out).
+
+    Returns:
+        The number of contiguous beads around the fastest one (from ``first`` on) with
+        v > threshold * max(v).
+    """
     v = np.asarray(v, dtype=np.float64)
     i_max = first + int(np.argmax(v[first:]))
     level = threshold * v[i_max]
@@ -141,8 +174,18 @@ def front_width_of_profile(v, threshold: float, first: int = 1) -> int:
 
 
 def width_exponent_by_threshold(result, thresholds, window=None) -> dict[float, PowerLawFit]:
-    """beta from the snapshots of ``result`` with the front width measured at each
-    threshold: shows that the exponent does not hinge on the threshold."""
+    """beta from the snapshots, with the front width measured at each threshold: how
+    much the exponent hinges on the threshold.
+
+    Args:
+        result: a :class:`~granchain.Result` with velocity snapshots.
+        thresholds: the relative thresholds (e.g. 0.1, 0.01, 0.001).
+        window: (t_start, t_end) [s] of the snapshots fitted (None:
+            :func:`default_window`).
+
+    Returns:
+        Each threshold's :class:`PowerLawFit` of L ~ t^beta.
+    """
     d = result.data
     t = d.t_snap.values
     lo, hi = window or default_window(result)
@@ -154,8 +197,17 @@ def width_exponent_by_threshold(result, thresholds, window=None) -> dict[float, 
 
 
 def front_speed_between_maxima(result, t1: float, t2: float) -> float:
-    """The paper's front speed [m/s]: the number of beads between the positions of the
-    velocity maximum of the front at times t1 < t2, times 2R, over t2 - t1."""
+    """The paper's front speed, from the fastest bead at two times.
+
+    Args:
+        result: a :class:`~granchain.Result` with ``front_index`` sampled.
+        t1: the first time [s].
+        t2: the second time [s], > t1.
+
+    Returns:
+        The number of beads between the fastest beads at t1 and t2, times 2R, over
+        t2 - t1 [m/s].
+    """
     d = result.data
     i1 = int(d.front_index.sel(t=t1, method="nearest"))
     i2 = int(d.front_index.sel(t=t2, method="nearest"))
@@ -187,12 +239,21 @@ def front_speed_fit(result, window=None, series: str = "front_index") -> tuple[f
 
 
 def centroid_drift(result, window=None) -> dict:
-    """The front's centre of mass x_c(t) = 2R * front_centroid fitted over the window as
-    x0 + v_inf t + b t^(1/3): a profile of fixed shape moving at v_inf and spreading as
-    t^(1/3) (the width law, beta = 1/3) moves its centroid by b t^(1/3) if it is
-    asymmetric. Returns v_inf [m/s], b [m s^-1/3], the plain line-fit speed over the
-    window [m/s], and the centroid speed dx_c/dt = v_inf + b/3 t^(-2/3) at the window's
-    ends [m/s]."""
+    """How the front's centre of mass moves: a line plus the drift of a spreading profile.
+
+    x_c(t) = 2R * front_centroid is fitted over the window as x0 + v_inf t + b t^(1/3):
+    a profile of fixed shape moving at v_inf and spreading as t^(1/3) (the width law,
+    beta = 1/3) moves its centroid by b t^(1/3) if it is asymmetric.
+
+    Args:
+        result: a :class:`~granchain.Result` with ``front_centroid`` sampled.
+        window: (t_start, t_end) [s] of the fit (None: :func:`default_window`).
+
+    Returns:
+        A dict: ``v_inf`` [m/s], ``b`` [m s^-1/3], ``line_speed`` (the plain line fit
+        over the window) [m/s], ``speed_at_start`` and ``speed_at_end`` (dx_c/dt =
+        v_inf + b/3 t^(-2/3) at the window's ends) [m/s], and ``window_s`` [s].
+    """
     d = result.data
     lo, hi = window or default_window(result)
     t = d.t.values

@@ -19,20 +19,45 @@ import numpy as np
 
 
 def harmonic_chain_frequencies(n: int, stiffness: float, mass: float) -> np.ndarray:
-    """omega_l for l = 1..N-1 [rad/s], shape [N-1] (eq. 10)."""
+    """The normal-mode frequencies of the harmonic chain with bead 0 held (eq. 10).
+
+    Args:
+        n: the number of beads N.
+        stiffness: the springs' k [N/m].
+        mass: the beads' m [kg].
+
+    Returns:
+        omega_l for l = 1..N-1 [rad/s], shape [N-1].
+    """
     mode = np.arange(1, n)
     return 2.0 * np.sqrt(stiffness / mass) * np.abs(np.cos(mode * np.pi / (2 * n - 1)))
 
 
 def harmonic_chain_modes(n: int) -> np.ndarray:
-    """Mode shapes (-1)^i sin(2 i l pi/(2N-1)), shape [N-1 modes l, N beads i] (bead 0: 0)."""
+    """The normal-mode shapes of the harmonic chain with bead 0 held.
+
+    Args:
+        n: the number of beads N.
+
+    Returns:
+        (-1)^i sin(2 i l pi / (2N - 1)), shape [N-1 modes l, N beads i] (zero at the
+        held bead 0).
+    """
     i = np.arange(n)
     mode = np.arange(1, n)[:, None]
     return (-1.0) ** i * np.sin(2.0 * i * mode * np.pi / (2 * n - 1))
 
 
 def harmonic_chain_coefficients(n: int, delta0: float) -> np.ndarray:
-    """C_l [m] for the shock initial condition u_0 = delta0, u_{i>0}(0) = 0, v(0) = 0."""
+    """The modal coefficients of the paper's shock in the harmonic chain.
+
+    Args:
+        n: the number of beads N.
+        delta0: the wall's displacement [m]: u_0 = delta0, u_{i>0}(0) = 0, v(0) = 0.
+
+    Returns:
+        C_l [m] for l = 1..N-1, shape [N-1].
+    """
     modes = harmonic_chain_modes(n)[:, 1:]
     return -(4.0 * delta0 / (2 * n - 1)) * modes.sum(axis=1)
 

@@ -23,6 +23,8 @@ AMPLITUDE_TOL = 0.02  # relative
 
 @dataclass(frozen=True)
 class Peak:
+    """A run of beads moving forward, at its fastest bead."""
+
     index: int  # bead of the largest velocity
     position: float  # its rest position x_i0 [m]
     amplitude: float  # [m/s]
@@ -31,18 +33,37 @@ class Peak:
 
     @property
     def width(self) -> int:
+        """The beads in the run."""
         return self.last - self.first + 1
 
 
 def forward_runs(v):
-    """(first, last) bead of every maximal run of beads with v > 0."""
+    """The maximal runs of beads moving forward.
+
+    Args:
+        v: the beads' velocities [m/s].
+
+    Returns:
+        (first, last) bead of every maximal run with v > 0, in order along the chain.
+    """
     pos = np.concatenate(([0], (np.asarray(v) > 0).astype(np.int8), [0]))
     edges = np.flatnonzero(np.diff(pos))
     return list(zip(edges[::2], edges[1::2] - 1, strict=True))
 
 
 def find_peaks_behind_front(v, x0, min_fraction: float = MIN_FRACTION):
-    """The front (as a Peak) and the list of secondary peaks behind it, nearest first."""
+    """The front and the secondary peaks behind it in one velocity profile.
+
+    A peak is a maximal run of beads moving forward (v > 0), at its fastest bead.
+
+    Args:
+        v: the beads' velocities [m/s] at one time.
+        x0: the beads' rest positions [m].
+        min_fraction: the smallest amplitude kept, relative to the front's.
+
+    Returns:
+        (the front, a :class:`Peak`; the peaks entirely behind it, nearest first).
+    """
     v = np.asarray(v, dtype=np.float64)
     runs = forward_runs(v)
     peaks = []
@@ -57,8 +78,17 @@ def find_peaks_behind_front(v, x0, min_fraction: float = MIN_FRACTION):
 
 def matching_peaks(peaks_a, peaks_b, position_tol: int = POSITION_TOL,
                    amplitude_tol: float = AMPLITUDE_TOL):
-    """The peaks of ``peaks_a`` that ``peaks_b`` confirms (same bead +- position_tol,
-    amplitude within amplitude_tol)."""
+    """The peaks of one run that a second run confirms.
+
+    Args:
+        peaks_a: the first run's peaks (:class:`Peak`).
+        peaks_b: the second run's.
+        position_tol: the largest difference of their fastest beads [beads].
+        amplitude_tol: the largest relative difference of their amplitudes.
+
+    Returns:
+        The peaks of ``peaks_a`` with a peak of ``peaks_b`` within both tolerances.
+    """
     return [c.peak for c in check_peaks(peaks_a, peaks_b, position_tol, amplitude_tol)
             if c.agreed]
 
@@ -87,9 +117,19 @@ class PeakCheck:
 
 def check_peaks(peaks_a, peaks_b, position_tol: int = POSITION_TOL,
                 amplitude_tol: float = AMPLITUDE_TOL) -> list[PeakCheck]:
-    """Every peak of ``peaks_a`` with the verdict of :func:`matching_peaks` and, when the
-    second run does not confirm it, why: no peak within ``position_tol`` beads, or the
-    nearest one's amplitude differs by more than ``amplitude_tol``."""
+    """Every peak of one run with the verdict of :func:`matching_peaks`, and why.
+
+    Args:
+        peaks_a: the first run's peaks (:class:`Peak`).
+        peaks_b: the second run's.
+        position_tol: the largest difference of their fastest beads [beads].
+        amplitude_tol: the largest relative difference of their amplitudes.
+
+    Returns:
+        A :class:`PeakCheck` per peak of ``peaks_a``: confirmed or not, and when not,
+        why (no peak within ``position_tol`` beads, or the nearest one's amplitude
+        differs by more than ``amplitude_tol``).
+    """
     checks = []
     for p in peaks_a:
         near = [q for q in peaks_b if abs(p.index - q.index) <= position_tol]
@@ -115,8 +155,18 @@ def check_peaks(peaks_a, peaks_b, position_tol: int = POSITION_TOL,
 
 
 def gaps_between_peaks(v, u, peaks):
-    """For the beads strictly between consecutive secondary peaks: the fraction moving
-    backwards (v < 0) and the fraction of their contacts that are open (delta < 0)."""
+    """What lies between consecutive secondary peaks.
+
+    Args:
+        v: the beads' velocities [m/s].
+        u: their displacements [m].
+        peaks: the secondary peaks (:func:`find_peaks_behind_front`).
+
+    Returns:
+        (the fraction of the beads strictly between consecutive peaks that move
+        backwards, v < 0; the fraction of their contacts that are open, delta < 0);
+        NaN where there are none.
+    """
     v = np.asarray(v)
     delta = np.asarray(u)[:-1] - np.asarray(u)[1:]
     backward, total, open_, contacts = 0, 0, 0, 0
@@ -135,8 +185,16 @@ def gaps_between_peaks(v, u, peaks):
 
 
 def peak_speeds(snapshots):
-    """Speeds [m/s] of the k-th secondary peak (k = 0 nearest the front) from a list of
-    (t, peaks) at successive times, by a straight-line fit of its position."""
+    """The speeds of the secondary peaks.
+
+    Args:
+        snapshots: (t [s], peaks) at successive times, the peaks nearest the front
+            first (:func:`find_peaks_behind_front`).
+
+    Returns:
+        The speed [m/s] of the k-th peak (k = 0 nearest the front), for every k found
+        at all the times, by a straight-line fit of its rest position against time.
+    """
     count = min(len(p) for _, p in snapshots)
     t = np.array([s[0] for s in snapshots])
     speeds = []

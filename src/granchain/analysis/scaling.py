@@ -25,6 +25,8 @@ PROFILE_THRESHOLD = 1e-3
 
 @dataclass(frozen=True)
 class Collapse:
+    """The best scaling collapse found by :func:`best_collapse`."""
+
     v_f: float  # [m/s]
     v_f_uncertainty: float  # [m/s], half-width where Q < 2 Q_min
     alpha: float
@@ -34,7 +36,16 @@ class Collapse:
 
 
 def front_profiles(result, times):
-    """(t, x [m], v [m/s]) of the front region at each snapshot time (nearest snapshot)."""
+    """The front region's velocity profile at several times.
+
+    Args:
+        result: a :class:`~granchain.Result` with velocity snapshots.
+        times: the times [s]; each takes the nearest snapshot.
+
+    Returns:
+        A list of (t [s], x [m], v [m/s]): the beads of the front region (faster than
+        PROFILE_THRESHOLD of its maximum) at each snapshot.
+    """
     d = result.data
     out = []
     for t in times:
@@ -55,6 +66,20 @@ def front_profiles(result, times):
 
 def collapse_quality(profiles, v_f: float, alpha: float, beta: float = 1.0 / 3.0,
                      grid_points: int = 200) -> float:
+    """The collapse quality Q of the module's definition.
+
+    Args:
+        profiles: (t [s], x [m], v [m/s]) of the front at each time
+            (:func:`front_profiles`).
+        v_f: the front speed [m/s] the positions are shifted by.
+        alpha: the amplitude's exponent: v is rescaled by t^alpha.
+        beta: the width's exponent: x - v_f t is rescaled by t^-beta.
+        grid_points: the points of the common xi grid over the curves' overlap.
+
+    Returns:
+        Q = sum_xi var_k g_k(xi) / sum_xi mean_k g_k(xi)^2 (0 for a perfect collapse;
+        inf when the rescaled curves do not overlap).
+    """
     curves = []
     for t, x, v in profiles:
         xi = (x - v_f * t) / t**beta
@@ -71,8 +96,20 @@ def collapse_quality(profiles, v_f: float, alpha: float, beta: float = 1.0 / 3.0
 
 def best_collapse(result, times, alpha: float | None = None, beta: float = 1.0 / 3.0,
                   v_guess: float | None = None) -> Collapse:
-    """v_f minimising the collapse quality at fixed alpha, or (v_f, alpha) jointly when
-    ``alpha`` is None. ``v_guess`` defaults to the chain's sound speed."""
+    """The front speed (and optionally alpha) that collapses the profiles best.
+
+    Args:
+        result: a :class:`~granchain.Result` with velocity snapshots.
+        times: the snapshot times [s] whose profiles are collapsed.
+        alpha: the amplitude exponent, fixed (None: fitted jointly with v_f).
+        beta: the width exponent the positions are rescaled by (the paper's 1/3).
+        v_guess: the starting speed [m/s] (None: the chain's sound speed).
+
+    Returns:
+        A :class:`Collapse`: v_f [m/s] minimising :func:`collapse_quality`, its
+        uncertainty (the half-width of the interval where Q < 2 Q_min), alpha, beta,
+        the quality at the optimum and the times.
+    """
     profiles = front_profiles(result, times)
     c = v_guess or result.chain.sound_speed
     bounds = (0.97 * c, 1.03 * c)
