@@ -448,6 +448,7 @@ class ScaledContact(ContactLaw):
 
     @property
     def max_stiffness(self):
+        """The scaled law's largest stiffness [N/m]."""
         return self.scale * self.law.max_stiffness
 
     def stiffness_bound(self, lowest, highest):

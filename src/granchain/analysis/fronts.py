@@ -34,6 +34,7 @@ class PowerLawFit:
         return self.prefactor * np.asarray(t, dtype=np.float64) ** self.exponent
 
     def as_dict(self) -> dict:
+        """The fit as plain data (summary.json)."""
         return asdict(self)
 
 

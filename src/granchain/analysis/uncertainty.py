@@ -98,6 +98,8 @@ class Uncertain:
     n_points: int = 0
 
     def as_dict(self) -> dict:
+        """The value as summary.json records it: ours, stat, sys, sys_by_choice, the
+        bootstrap's block length and the points."""
         return {"ours": self.value, "stat": self.stat, "sys": self.sys,
                 "sys_by_choice": dict(self.by_choice), "bootstrap_block_points": self.block,
                 "n_points": self.n_points}

@@ -17,6 +17,8 @@ COUPLINGS_REACHED = 4
 
 
 def spectral_radius(matrix_fn, w: float) -> float:
+    """The spectral radius of ``matrix_fn(w)``, an integrator's amplification matrix at w =
+    omega dt."""
     return float(max(abs(np.linalg.eigvals(matrix_fn(w)))))
 
 
