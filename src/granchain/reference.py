@@ -7,6 +7,8 @@ instead of writing in place. ``law`` is a :class:`granchain.contact.BilinearCont
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import expm
+from scipy.optimize import brentq
 
 from ._kernels.steppers import GEAR5_CORRECTOR, GEAR5_PREDICTOR
 
@@ -116,12 +118,20 @@ def observe(law, u, v, mass, lo, front_threshold, leading_threshold, e0):
                   "front_energy": front_energy}
 
 
+def _maybe_switching(z_a, z_b, width, sign, n, j0):
+    """The contacts from j0 on for which :func:`_first_switch` may find a root in an
+    interval of ``width`` [s] (its two tests, on every contact at once)."""
+    g_a, g_b = (sign * (zz[:n - 1] - zz[1:n]) for zz in (z_a, z_b))
+    r_a, r_b = (sign * (zz[n:2 * n - 1] - zz[n + 1:2 * n]) for zz in (z_a, z_b))
+    crossing = (g_b < 0.0) & (0.0 <= g_a)
+    dipping = (r_a < 0.0) & (0.0 < r_b) & (np.minimum(g_a + r_a * width,
+                                                      g_b - r_b * width) < 0.0)
+    return [j for j in np.flatnonzero(crossing | dipping) if j >= j0]
+
+
 def _first_switch(b, z_a, z_b, s_a, s_b, j, sign, n, xtol):
     """The first time in (s_a, s_b] where contact j's signed overlap (sign x overlap)
     falls below zero, or None: z' = b z, z_a and z_b the states at s_a and s_b."""
-    from scipy.linalg import expm
-    from scipy.optimize import brentq
-
     def signed(s, row):  # row 0: the overlap, n: its rate
         zz = expm(b * (s - s_a)) @ z_a
         return sign * (zz[row + j] - zz[row + j + 1])
@@ -159,8 +169,6 @@ def exact_bilinear_chain(stiffness, masses, u0, v0, t_end, *, traction_ratio=0.0
     there (the grid is fine against every frequency). Returns (u, v, events), events a
     list of (time [s], contact, +1 closed or -1 opened).
     """
-    from scipy.linalg import expm
-
     k = np.asarray(stiffness, dtype=float)
     m = np.asarray(masses, dtype=float)
     n = m.size
@@ -195,9 +203,10 @@ def exact_bilinear_chain(stiffness, masses, u0, v0, t_end, *, traction_ratio=0.0
         found = None
         z_a, s_a = z, 0.0
         while found is None and t + s_a < t_end:
-            s_b = min(s_a + grid, t_end - t)
-            z_b = step @ z_a if s_b - s_a == grid else expm(b * (s_b - s_a)) @ z_a
-            for j in range(max(lo - 1, 0), n - 1):
+            whole = s_a + grid <= t_end - t
+            s_b = s_a + grid if whole else t_end - t
+            z_b = step @ z_a if whole else expm(b * (s_b - s_a)) @ z_a
+            for j in _maybe_switching(z_a, z_b, s_b - s_a, sign, n, max(lo - 1, 0)):
                 root = _first_switch(b, z_a, z_b, s_a, s_b, j, sign[j], n,
                                      1e-15 * max(t, grid))
                 if root is not None and root <= 1e-12 * grid:
