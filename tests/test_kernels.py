@@ -302,7 +302,9 @@ PARALLEL = {"verlet": parallel_step, "rk4": parallel_step, "gear5": parallel_ste
 @pytest.mark.parametrize("name", ["verlet", "rk4", "gear5"])
 @pytest.mark.parametrize("nblocks", [2, 3, 7])
 def test_parallel_step_is_bit_identical_to_the_serial_step(rng, name, nblocks):
-    law = BilinearContact(1e7, 0.3).kernel_law()
+    # the law of the default chain (no tension): the blocks compiled here are those of
+    # the runs on two threads below, which so need compile only their loop
+    law = BilinearContact(1e7, 0.0).kernel_law()
     kernel, inv_mass, (y, work), (y2, work2) = two_equal_states(rng, name)
     for _ in range(3):
         STEPS[name](kernel(DT), law, y, work, inv_mass, 1, 50)
