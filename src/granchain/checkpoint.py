@@ -27,7 +27,11 @@ from .files import atomic_write
 
 
 def beads_digest(beads) -> str:
-    """SHA-256 of the beads' masses and radii (what files may change under a run)."""
+    """SHA-256 of the beads' masses and radii (what files may change under a run).
+
+    Args:
+        beads: the model's :class:`granchain.model.Beads`.
+    """
     return hashlib.sha256(beads.masses.tobytes() + beads.radii.tobytes()).hexdigest()
 
 
@@ -77,7 +81,15 @@ def checkpoint_digest(arrays: dict[str, np.ndarray]) -> str:
 
 
 def corrupt(path, why: str) -> ConfigError:
-    """The ConfigError refusing the checkpoint at ``path``, saying why."""
+    """The error refusing a checkpoint, in one line.
+
+    Args:
+        path: the checkpoint.
+        why: what is wrong with it.
+
+    Returns:
+        The :class:`~granchain.config.ConfigError` to raise.
+    """
     return ConfigError(f"checkpoint '{path}' is corrupt or not granchain's: {why}")
 
 
@@ -151,8 +163,16 @@ def _key_mismatch(missing, extra) -> str:
 
 
 def config_of(path, meta) -> tuple[Chain, Run]:
-    """The (chain, run) configuration a checked checkpoint's meta record holds; one that is
-    not a valid configuration is refused as corrupt."""
+    """The configuration a checked checkpoint's meta record holds; one that is not a
+    valid configuration is refused as corrupt.
+
+    Args:
+        path: the checkpoint, for the message.
+        meta: its meta record.
+
+    Returns:
+        The (chain, run) configuration.
+    """
     config = meta["config"]
     if set(config) != {"chain", "run"} or not all(isinstance(v, dict) for v in config.values()):
         raise corrupt(path, "its configuration is not {chain, run}")
@@ -164,7 +184,15 @@ def config_of(path, meta) -> tuple[Chain, Run]:
 
 
 def check_state(path, meta, arrays, sim) -> None:
-    """Every array's shape, every count's range, and their agreement with the run."""
+    """Check every array's shape, every count's range, and their agreement with the run;
+    a ConfigError (the checkpoint is corrupt) at the first that fails.
+
+    Args:
+        path: the checkpoint, for the message.
+        meta: its meta record.
+        arrays: its arrays.
+        sim: the :class:`granchain.integrate.Simulation` it is to resume.
+    """
     run, n = sim.run, sim.chain.n
 
     def need(condition, why):
@@ -308,8 +336,14 @@ def write(path: Path, arrays: dict[str, np.ndarray]) -> None:
 
 
 def restore(sim, meta: dict, arrays: dict[str, np.ndarray]) -> None:
-    """Put a checked checkpoint's state and records into ``sim`` (bound to its chain and
-    run, see :func:`check_state`)."""
+    """Put a checked checkpoint's state and records into a simulation.
+
+    Args:
+        sim: the :class:`granchain.integrate.Simulation` of the checkpoint's chain and
+            run, set up as for a fresh start.
+        meta: the checkpoint's meta record, checked (:func:`check_state`).
+        arrays: its arrays, checked.
+    """
     sim.y = np.ascontiguousarray(arrays["y"])
     sim.work = np.ascontiguousarray(arrays["work"])
     sim.obs = arrays["obs"].copy()

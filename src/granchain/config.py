@@ -67,8 +67,13 @@ SHOWN_CHARACTERS = 60
 
 
 def shown(value: Any, limit: int = SHOWN_CHARACTERS) -> str:
-    """``repr(value)`` for an error message: shortened past ``limit`` characters (a
-    10 MB string makes no useful message), and safe for values nested too deep."""
+    """``repr(value)`` for an error message: shortened past a limit (a 10 MB string
+    makes no useful message), and safe for values nested too deep.
+
+    Args:
+        value: any value.
+        limit: the most characters shown.
+    """
     try:
         return shorten(repr(value), limit)
     except RecursionError:
@@ -76,14 +81,24 @@ def shown(value: Any, limit: int = SHOWN_CHARACTERS) -> str:
 
 
 def shorten(text: str, limit: int = SHOWN_CHARACTERS) -> str:
-    """``text``, cut in its middle past ``limit`` characters."""
+    """A text cut in its middle past a limit.
+
+    Args:
+        text: the text.
+        limit: the most characters kept.
+    """
     if len(text) <= limit:
         return text
     return f"{text[:limit - 20]}...{text[-10:]} ({len(text)} characters)"
 
 
 def parse_toml(text: str, name: str) -> dict[str, Any]:
-    """tomllib.loads with its failures as one-line ConfigErrors."""
+    """``tomllib.loads`` with its failures as one-line ConfigErrors.
+
+    Args:
+        text: the TOML text.
+        name: the file it came from, for messages.
+    """
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -379,7 +394,14 @@ class Disorder(_Section):
         return self
 
     def factors(self, n: int):
-        """The n factors [dimensionless] (all > 0)."""
+        """The disorder's factors, drawn from its seed (the same seed, the same bits).
+
+        Args:
+            n: how many (one per bead).
+
+        Returns:
+            The n factors [dimensionless], all > 0.
+        """
         import numpy as np
 
         rng = np.random.default_rng(self.seed)
@@ -397,8 +419,19 @@ CHAIN_TABLES: dict[str, type[_Section]] = {"pattern": CellBead, "disorder": Diso
 
 
 def read_bead_array(path: str, name: str, n: int):
-    """A per-bead array from ``path``: .npy, or text with one number a line [SI]
-    (ConfigError, one line, unless it holds n finite numbers > 0)."""
+    """Read a per-bead array: .npy, or text with one number a line [SI].
+
+    Args:
+        path: the file.
+        name: the TOML key that names it (chain.masses, chain.radii), for messages.
+        n: the beads it must hold.
+
+    Returns:
+        The n values, float64.
+
+    Raises:
+        ConfigError: in one line, unless the file holds n finite numbers > 0.
+    """
     import numpy as np
 
     try:
@@ -686,10 +719,14 @@ class Chain(_Section):
         return self.beads().rest_positions()
 
     def model(self, initial=None, beads: Beads | None = None) -> ChainModel:
-        """The :class:`~granchain.model.ChainModel` this section describes; ``initial``:
-        a user's (u0 [m], v0 [m/s]) instead of the displaced wall (ConfigError, one line,
-        if the arrays do not fit); ``beads``: the beads as a result stored them, instead
-        of reading chain.masses and chain.radii again."""
+        """The :class:`~granchain.model.ChainModel` this section describes.
+
+        Args:
+            initial: a user's (u0 [m], v0 [m/s]) instead of the section's excitation
+                (ConfigError, one line, if the arrays do not fit).
+            beads: the beads as a result stored them, instead of reading chain.masses
+                and chain.radii again.
+        """
         beads = self.beads() if beads is None else beads
         ex = self.excitation
         if initial is not None:
@@ -1069,7 +1106,16 @@ def stability_limit(integrator: str) -> float:
 def check_compatible(chain: Chain, run: Run, model: ChainModel | None = None) -> None:
     """Cross-checks between chain and run: the time step against the stiffest contact
     (for laws whose stiffness grows with the overlap: at the largest overlap the
-    excitation's energy allows, see ChainModel.overlap_range), and the sensors."""
+    excitation's energy allows, see ChainModel.overlap_range), and the sensors.
+
+    Args:
+        chain: the chain's configuration.
+        run: the run's configuration.
+        model: the chain's model, if already built.
+
+    Raises:
+        ConfigError: in one line, naming the parameter and its allowed range.
+    """
     for j in run.sensors:
         if not 0 <= j < chain.n - 1:
             raise ConfigError(f"invalid run.sensors entry {j!r}: outside the chain; allowed: "

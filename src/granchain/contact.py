@@ -168,8 +168,18 @@ class ContactLaw:
 
 
 def overlap_at_energy(energy_of, energy: float, side: float = 1.0) -> float:
-    """The overlap x [m] of sign ``side`` with energy_of(x) = ``energy`` [J], for an
-    energy that grows away from zero (bisection to the float; inf if never reached)."""
+    """The overlap at which a contact stores a given energy, for an energy that grows
+    away from zero (bisection to the float).
+
+    Args:
+        energy_of: the contact's energy [J] as a function of the overlap [m].
+        energy: the energy [J].
+        side: +1 for compression, -1 for traction.
+
+    Returns:
+        The overlap x [m] of sign ``side`` with energy_of(x) = energy (inf, of that
+        sign, if never reached).
+    """
     if energy <= 0.0:
         return 0.0
     hi = 1e-12 * side
@@ -211,21 +221,44 @@ class BilinearContact(ContactLaw):
         return self.traction_ratio == 0.0
 
     def force(self, delta):
-        """Repulsive force [N] for overlap ``delta`` [m] (array or scalar)."""
+        """The force pushing the two beads apart: k delta compressed, r k delta stretched.
+
+        Args:
+            delta: the overlap [m], a number or an array (positive in compression).
+
+        Returns:
+            The force [N], of delta's shape.
+        """
         delta = np.asarray(delta, dtype=np.float64)
         push, pull = np.maximum(delta, 0.0), np.minimum(delta, 0.0)
         return self.stiffness * (push + self.traction_ratio * pull)
 
     def energy(self, delta):
-        """Elastic energy [J] stored at overlap ``delta`` [m]."""
+        """The elastic energy the contact stores: k delta^2 / 2 (times r stretched).
+
+        Args:
+            delta: the overlap [m], a number or an array.
+
+        Returns:
+            The energy [J], of delta's shape.
+        """
         delta = np.asarray(delta, dtype=np.float64)
         push, pull = np.maximum(delta, 0.0), np.minimum(delta, 0.0)
         return 0.5 * self.stiffness * (push * push + self.traction_ratio * pull * pull)
 
     def stiffness_at(self, delta, rate=0.0, accel=0.0):
-        """dF/d(delta) [N/m]. At delta == 0 (the kink) the branch the contact is heading
-        into is taken: the sign of d(delta)/dt, then of d2(delta)/dt2, compression if
-        both vanish."""
+        """The stiffness dF/d(delta): k compressed, r k stretched.
+
+        Args:
+            delta: the overlap [m], a number or an array.
+            rate: d(delta)/dt [m/s]: at delta = 0 (the kink) the branch the contact is
+                heading into is the one its sign gives.
+            accel: d2(delta)/dt2 [m/s^2], which decides where ``rate`` is 0 too
+                (compression if both vanish).
+
+        Returns:
+            The stiffness [N/m], of the arguments' broadcast shape.
+        """
         delta, rate, accel = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64)
                                                    for x in (delta, rate, accel)))
         heading = np.where(delta != 0.0, delta, np.where(rate != 0.0, rate, accel))
@@ -281,7 +314,17 @@ class PowerContact(ContactLaw):
         return self.prefactor * d ** p1 / p1
 
     def stiffness_at(self, delta, rate=0.0, accel=0.0):
-        """dF/d(delta) = p A delta^(p-1) [N/m] (at delta = 0 as the branch heading to)."""
+        """The stiffness dF/d(delta) = p A delta^(p-1), 0 stretched.
+
+        Args:
+            delta: the overlap [m], a number or an array.
+            rate: d(delta)/dt [m/s], which decides the branch at delta = 0.
+            accel: d2(delta)/dt2 [m/s^2], which decides it where ``rate`` is 0 too.
+
+        Returns:
+            The stiffness [N/m]; at delta = 0 heading into compression, A for p = 1 and
+            0 for p > 1.
+        """
         heading = _heading(delta, rate, accel)
         d = np.maximum(np.asarray(delta, dtype=np.float64), 0.0)
         k = self.exponent * self.prefactor * d ** (self.exponent - 1.0)
@@ -290,8 +333,7 @@ class PowerContact(ContactLaw):
 
     @property
     def max_stiffness(self) -> float:
-        """The prefactor A [N/m] for p = 1; inf for p > 1 (unbounded: see stiffness_bound).
-        The prefactor A [N/m] for p = 1; inf for p > 1 (unbounded: see stiffness_bound)."""
+        """The prefactor A [N/m] for p = 1; inf for p > 1 (unbounded: see stiffness_bound)."""
         return self.prefactor if self.exponent == 1.0 else math.inf
 
     def stiffness_bound(self, lowest, highest):
@@ -365,8 +407,16 @@ class HertzContact(PowerContact):
                    radius)
 
     def scale_between(self, radius_1, radius_2):
-        """A(R1, R2) / A(R, R): (4/3) E* sqrt(R_eff) relative to equal beads of radius R
-        (None when every bead has the law's radius)."""
+        """How much stronger the law is between two beads of given radii than between
+        two of the law's radius R: A(R1, R2) / A(R, R), with A = (4/3) E* sqrt(R_eff).
+
+        Args:
+            radius_1: the radii of the left beads [m], an array.
+            radius_2: the radii of the right beads [m], an array like radius_1.
+
+        Returns:
+            The factors [dimensionless], or None when every bead has the law's radius.
+        """
         r1 = np.asarray(radius_1, dtype=np.float64)
         r2 = np.asarray(radius_2, dtype=np.float64)
         if np.all(r1 == self.radius) and np.all(r2 == self.radius):
@@ -374,7 +424,14 @@ class HertzContact(PowerContact):
         return np.sqrt((r1 * r2 / (r1 + r2)) / (0.5 * self.radius))
 
     def against_wall(self, radius):
-        """A flat rigid wall of the same material: R_eff = R."""
+        """The law between a bead and a flat rigid wall of the same material: R_eff = R.
+
+        Args:
+            radius: the bead's radius [m].
+
+        Returns:
+            A :class:`PowerContact` of exponent 3/2.
+        """
         return PowerContact(hertz_prefactor(self.young, self.poisson, radius, math.inf), 1.5)
 
     def describe(self) -> dict:

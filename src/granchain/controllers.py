@@ -36,39 +36,73 @@ class FixedStep:
 
     @classmethod
     def for_run(cls, run) -> FixedStep:
-        """The controller of a :class:`granchain.config.Run` (its dt and t_end)."""
+        """The controller of a run's settings.
+
+        Args:
+            run: a :class:`granchain.config.Run` (its ``dt`` and ``t_end`` [s]).
+        """
         return cls(run.dt, run.t_end)
 
     def time_of(self, step: int) -> float:
-        """The time of step ``step`` [s]."""
+        """The time of a step [s].
+
+        Args:
+            step: the step's number, from 0 at t = 0.
+        """
         return step * self.dt
 
     def step_at(self, t: float) -> int:
-        """The step at time ``t`` [s] (the nearest: a recording time is a whole number
-        of steps, within rounding, as ``config.Run`` checks)."""
+        """The step at a time (the nearest: a recording time is a whole number of
+        steps, within rounding, as ``config.Run`` checks).
+
+        Args:
+            t: the time [s].
+        """
         return int(round(t / self.dt))
 
     def steps_at(self, times: Iterable[float]) -> list[int]:
-        """:meth:`step_at` of each of ``times`` [s], in their order."""
+        """:meth:`step_at` of each of several times, in their order.
+
+        Args:
+            times: the times [s].
+        """
         return [self.step_at(t) for t in times]
 
     def every(self, interval: float) -> range:
-        """The steps at interval, 2 interval, ... up to the end (``interval`` [s])."""
+        """The steps at interval, 2 interval, ... up to the end.
+
+        Args:
+            interval: the recording interval [s], a whole number of steps.
+        """
         stride = self.step_at(interval)
         return range(stride, self.n_steps + 1, stride)
 
     def records(self, interval: float) -> int:
-        """How many records a run keeps at every ``interval`` [s]: at t = 0 and at each
-        of :meth:`every`."""
+        """How many records a run keeps at a regular interval: at t = 0 and at each
+        of :meth:`every`.
+
+        Args:
+            interval: the recording interval [s], a whole number of steps.
+        """
         return len(self.every(interval)) + 1
 
     def finished(self, step: int) -> bool:
-        """Whether step ``step`` is the run's last (or beyond it)."""
+        """Whether a step is the run's last (or beyond it).
+
+        Args:
+            step: the step's number.
+        """
         return step >= self.n_steps
 
     def segment(self, step: int, stop: int, most: int) -> int:
-        """How many steps the next segment takes from ``step``: up to the next recording
-        step ``stop``, the end, or ``most`` steps, whichever comes first."""
+        """How many steps the next segment takes: up to the next recording step, the
+        end, or the longest segment allowed, whichever comes first.
+
+        Args:
+            step: the step the segment starts from.
+            stop: the next step that records something.
+            most: the longest segment allowed, in steps.
+        """
         return max(0, min(self.n_steps, stop, step + most) - step)
 
 

@@ -17,7 +17,15 @@ EXTRA_OF = {"typer": "cli", "tqdm": "cli", "click": "cli", "matplotlib": "figure
 
 
 def missing_extra(err: ImportError) -> str | None:
-    """The one-line message for an ImportError of an optional dependency, else None."""
+    """The one-line message for an ImportError of an optional dependency.
+
+    Args:
+        err: the ImportError.
+
+    Returns:
+        The message naming the extra to install, or None if the missing module is not
+        an optional dependency.
+    """
     name = (getattr(err, "name", None) or "").split(".")[0]
     extra = EXTRA_OF.get(name)
     if extra is None:

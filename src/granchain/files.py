@@ -22,18 +22,31 @@ _TEMPORARY = re.compile(r"granchain-(\d+)-[A-Za-z0-9_]+\.tmp$")
 
 def set_default_permissions(path: str | os.PathLike) -> None:
     """Give a file written through mkstemp (mode 0600) the permissions an ordinary new
-    file gets: 0666 less the process's umask."""
+    file gets: 0666 less the process's umask.
+
+    Args:
+        path: the file.
+    """
     mask = os.umask(0)
     os.umask(mask)
     os.chmod(path, 0o666 & ~mask)
 
 
 def atomic_write(path: str | os.PathLike, write, *, replace: bool = True) -> Path:
-    """Write ``path`` atomically: ``write(tmp)`` fills a temporary file in the same
+    """Write a file atomically: ``write(tmp)`` fills a temporary file in the same
     directory, which is flushed to disk, given ordinary permissions and moved onto
-    ``path``. With ``replace=False`` an existing ``path`` is never replaced, even one
-    that appeared while the file was written: FileExistsError, and nothing is left.
-    A failed write leaves no temporary behind."""
+    ``path``. A failed write leaves no temporary behind.
+
+    Args:
+        path: the file to write.
+        write: a function of the temporary file's path that writes it.
+        replace: whether an existing ``path`` may be replaced. With False it never is,
+            even one that appeared while the file was written: FileExistsError, and
+            nothing is left.
+
+    Returns:
+        ``path``, as a :class:`~pathlib.Path`.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.granchain-{os.getpid()}-",
@@ -66,9 +79,16 @@ def _alive(pid: int) -> bool:
 
 
 def remove_stale_temporaries(path: str | os.PathLike) -> int:
-    """Delete the temporaries that granchain processes no longer running left beside
-    ``path`` (a process killed with SIGKILL cannot clean up); return how many. Files of
-    any other name, and those of live processes, are left alone."""
+    """Delete the temporaries that granchain processes no longer running left beside a
+    file (a process killed with SIGKILL cannot clean up). Files of any other name, and
+    those of live processes, are left alone.
+
+    Args:
+        path: the file whose temporaries (``.<name>.granchain-<pid>-*.tmp``) to remove.
+
+    Returns:
+        How many were removed.
+    """
     path = Path(path)
     removed = 0
     if not path.parent.is_dir():
@@ -83,13 +103,25 @@ def remove_stale_temporaries(path: str | os.PathLike) -> int:
 
 
 def glob_escape(name: str) -> str:
-    """``name`` with glob's special characters escaped, to match itself only."""
+    """A file name with glob's special characters escaped, to match itself only.
+
+    Args:
+        name: the name.
+    """
     return re.sub(r"([*?\[])", r"[\1]", name)
 
 
 def check_writable_directory(path: str | os.PathLike, what: str) -> str | None:
-    """Why a file cannot be created beside ``path`` (None if it can): the directory is
-    missing, not a directory, or refuses a new file (probed, not guessed from modes)."""
+    """Why a file cannot be created beside a path: the directory is missing, not a
+    directory, or refuses a new file (probed, not guessed from modes).
+
+    Args:
+        path: the file to be written.
+        what: what the file is, for the message ("output", "checkpoint").
+
+    Returns:
+        A one-line reason, or None if the file can be created.
+    """
     parent = Path(path).parent
     if not parent.exists():
         return f"{what} directory '{parent}' does not exist"
@@ -106,7 +138,12 @@ def check_writable_directory(path: str | os.PathLike, what: str) -> str | None:
 
 
 def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
-    """Whether two paths name one file (the same resolved path, or the same inode)."""
+    """Whether two paths name one file (the same resolved path, or the same inode).
+
+    Args:
+        a: one path.
+        b: the other.
+    """
     a, b = Path(a), Path(b)
     try:
         if a.exists() and b.exists():

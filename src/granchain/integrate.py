@@ -549,8 +549,16 @@ class Simulation:
 
     # -- checkpoints
     def try_checkpoint(self, path, *, warn: bool) -> bool:
-        """save_checkpoint, a failure of which does not end the run: it is kept in
-        ``checkpoint_error`` and, with ``warn``, reported once on stderr."""
+        """:meth:`save_checkpoint`, a failure of which does not end the run: it is kept
+        in ``checkpoint_error``.
+
+        Args:
+            path: the checkpoint file.
+            warn: whether to report the first failure on stderr.
+
+        Returns:
+            Whether the checkpoint was written.
+        """
         try:
             self.save_checkpoint(path)
         except (OSError, FileExistsError) as err:
@@ -563,8 +571,12 @@ class Simulation:
         return True
 
     def owns_checkpoint(self, path) -> bool:
-        """Whether ``path`` is absent or holds a checkpoint of this run (written by it, or
-        the one it was resumed from): the only files its checkpoints may replace."""
+        """Whether a path is absent or holds a checkpoint of this run (written by it, or
+        the one it was resumed from): the only files its checkpoints may replace.
+
+        Args:
+            path: the checkpoint file.
+        """
         path = Path(path)
         if not path.exists():
             return True
@@ -573,7 +585,11 @@ class Simulation:
         return checkpoint_io.checkpoint_run_id(path) == self.run_id
 
     def claim_checkpoint(self, path) -> None:
-        """Let this run's checkpoints replace what ``path`` holds (the CLI's --force)."""
+        """Let this run's checkpoints replace what a path holds (the CLI's --force).
+
+        Args:
+            path: the checkpoint file.
+        """
         self._own_checkpoints.add(str(Path(path).resolve()))
 
     def save_checkpoint(self, path, *, overwrite: bool = False) -> Path:
@@ -649,6 +665,12 @@ def signals_deferred(signals):
     from it ran past the end of the sample buffers. Off the main thread (a sweep's worker)
     no signal can be installed, nor reaches the thread; a signal whose disposition is
     "ignore" stays ignored.
+
+    Args:
+        signals: the signal numbers to defer (SIGINT, SIGTERM).
+
+    Yields:
+        The list of the signals received, in their order.
     """
     received: list[int] = []
     previous = {}

@@ -29,11 +29,30 @@ ENGINE = "h5netcdf"
 def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, status,
                   message, diagnostics, model=None, initial=None, probes=None,
                   event_log=None) -> xr.Dataset:
-    """The dataset of a run. ``model``: the :class:`~granchain.model.ChainModel` (default:
-    the chain's), whose per-bead masses and radii are stored; ``initial``: a user's
-    (u0, v0) at t = 0, stored so that the run can be rerun from its file; ``probes``:
-    (sensors, values [sample, 1 + sensor], maxima [2, bead]) of
-    :class:`granchain._kernels.observe.Probes`."""
+    """The dataset of a run: CF attributes, units on every variable and parameter.
+
+    Args:
+        chain: the chain's configuration.
+        run: the run's configuration.
+        samples: the observed rows [sample, field] (``t`` first, then observe.FIELDS).
+        fields: the names of the sampled fields, in their columns' order.
+        snaps: (t_snap [s], u [m], v [m/s]) of the snapshots (empty arrays: none).
+        contacts: (t_contact [s], map [time, contact], 1 closed) of the contact
+            maps, or None.
+        status: "completed", "interrupted" or "failed".
+        message: what the status means for this run.
+        diagnostics: the run's numbers (steps, wall time, energy drift, ...).
+        model: the :class:`~granchain.model.ChainModel` (default: the chain's), whose
+            per-bead masses and radii are stored.
+        initial: a user's (u0, v0) at t = 0 [m, m/s], stored so that the run can be
+            rerun from its file.
+        probes: (sensors, values [sample, 1 + sensor], maxima [2, bead], dissipated
+            per contact [J] or None) of :class:`granchain._kernels.observe.Probes`.
+        event_log: the events integrator's contact events [event, 4], or None.
+
+    Returns:
+        The :class:`xarray.Dataset`.
+    """
     model = chain.model() if model is None else model
     t = samples[:, 0]
     data_vars: dict[str, Any] = {
@@ -470,9 +489,15 @@ class Result:
 
 
 def atomic_write_dataset(data: xr.Dataset, path: Path, *, replace: bool = True) -> None:
-    """Write ``data`` to ``path`` as NetCDF4 (h5netcdf, variables above 1024 values
+    """Write a dataset as NetCDF4 (h5netcdf, variables above 1024 values
     gzip-compressed) through a temporary file renamed into place, so that no half-written
-    file is ever seen; ``replace``: whether an existing file may be replaced."""
+    file is ever seen.
+
+    Args:
+        data: the dataset.
+        path: the file to write.
+        replace: whether an existing file may be replaced (False: FileExistsError).
+    """
     encoding = {name: {"compression": "gzip", "compression_opts": 4}
                 for name in data.data_vars if data[name].size > 1024}
     atomic_write(path, lambda tmp: data.to_netcdf(tmp, engine=ENGINE, encoding=encoding),
@@ -480,7 +505,14 @@ def atomic_write_dataset(data: xr.Dataset, path: Path, *, replace: bool = True) 
 
 
 def stored_run_id(path: str | os.PathLike) -> str | None:
-    """The run id a result file names (None: none, or not a readable HDF5 file)."""
+    """The run id a result file names.
+
+    Args:
+        path: the result file.
+
+    Returns:
+        Its ``run_id`` attribute, or None (none, or not a readable HDF5 file).
+    """
     import h5py
 
     try:

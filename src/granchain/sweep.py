@@ -206,8 +206,14 @@ def parse_sweep(text: str, name: str = "<sweep>") -> SweepSpec:
 
 
 def load_sweep(path: str | Path) -> SweepSpec:
-    """The sweep file at ``path`` (see :func:`parse_sweep`); a file that cannot be read is a
-    ConfigError."""
+    """Read a sweep file (see :func:`parse_sweep`).
+
+    Args:
+        path: the TOML file.
+
+    Raises:
+        ConfigError: the file cannot be read or is not a valid sweep.
+    """
     path = Path(path)
     try:
         text = path.read_text()
@@ -221,7 +227,18 @@ def _point_config(base: dict, overrides: dict) -> dict:
 
 
 def run_point(base: dict, overrides: dict, keep: tuple = ()) -> dict:
-    """Run one point of a sweep; never raises for a bad point (its status says why)."""
+    """Run one point of a sweep; never raises for a bad point (its status says why).
+
+    Args:
+        base: the sweep's base configuration, as a dict of TOML sections.
+        overrides: the point's values ({dotted key: value}).
+        keep: what to keep beside the scalars: "series" (t, A(t), L(t)) and
+            "snapshots" (t_snap, u, v).
+
+    Returns:
+        The point's record, with its status, message, the scalars (SCALARS), what
+        ``keep`` names, and its wall time [s].
+    """
     from . import analysis
     from .integrate import run_simulation
 
@@ -278,14 +295,29 @@ def run_point(base: dict, overrides: dict, keep: tuple = ()) -> dict:
 
 
 def run_points(base: dict, points: list[dict], keep: tuple = ()) -> list[dict]:
-    """:func:`run_point` for each of ``points`` in turn: one Dask task for several short
-    runs (the worker's kernels, imports and scheduling paid once)."""
+    """:func:`run_point` for several points in turn: one Dask task for several short
+    runs (the worker's kernels, imports and scheduling paid once).
+
+    Args:
+        base: the sweep's base configuration, as a dict of TOML sections.
+        points: the overrides of each point ({dotted key: value}).
+        keep: what to keep beside the scalars: "series" (t, A(t), L(t)) and
+            "snapshots" (t_snap, u, v).
+
+    Returns:
+        The points' records, in their order.
+    """
     return [run_point(base, p, keep) for p in points]
 
 
 def batches(todo: list[int], size: int) -> list[list[int]]:
-    """``todo`` (sorted indices) cut into runs of consecutive indices of at most
-    ``size``: each batch is one task and one region write."""
+    """Point indices cut into runs of consecutive indices: each batch is one task and
+    one region write.
+
+    Args:
+        todo: the indices of the points to run, sorted.
+        size: the most points in a batch.
+    """
     out: list[list[int]] = []
     for i in todo:
         if out and i == out[-1][-1] + 1 and len(out[-1]) < size:
@@ -296,8 +328,14 @@ def batches(todo: list[int], size: int) -> list[list[int]]:
 
 
 def auto_batch(n_points: int, n_workers: int) -> int:
-    """About four tasks per worker (enough to balance the load), at most
-    MAX_AUTO_BATCH points each (so that progress and an interruption lose little)."""
+    """The points per task: about four tasks per worker (enough to balance the load),
+    at most MAX_AUTO_BATCH points each (so that progress and an interruption lose
+    little).
+
+    Args:
+        n_points: the points to run.
+        n_workers: the cluster's workers.
+    """
     return max(1, min(MAX_AUTO_BATCH, math.ceil(n_points / (4 * max(n_workers, 1)))))
 
 
@@ -355,7 +393,11 @@ def _write_template(ds, store: Path) -> None:
 
 
 def point_digest(values: dict[str, Any]) -> str:
-    """SHA-256 of one point's stored values ({variable: value as stored})."""
+    """SHA-256 of one point's stored values.
+
+    Args:
+        values: {variable: value as stored}.
+    """
     digest = hashlib.sha256()
     for name in sorted(values):
         a = np.asarray(values[name])
@@ -402,9 +444,19 @@ def _write_points(store: Path, start: int, results: list[dict], template_vars: d
 
 
 def verify_points(path: str | Path) -> tuple[list[bool], int]:
-    """Per point, whether its values are readable and match the SHA-256 written after
-    them; and the store's point count. A missing, truncated or garbage chunk fails its
-    point only. ConfigError if the store itself (its metadata) cannot be read."""
+    """Check every point of a sweep store against the SHA-256 written after its values.
+    A missing, truncated or garbage chunk fails its point only.
+
+    Args:
+        path: the store (a Zarr directory).
+
+    Returns:
+        (ok, n), ok per point whether its values are readable and match their digest,
+        n the store's point count.
+
+    Raises:
+        ConfigError: the store itself (its metadata) cannot be read.
+    """
     import zarr
 
     try:
@@ -627,7 +679,14 @@ def _quiet_local_cluster(factory, **kwargs):
 
 
 def summary_table(ds):
-    """A pandas DataFrame: one row per point, the swept parameters then the scalars."""
+    """The sweep as a table: one row per point, the swept parameters then the scalars.
+
+    Args:
+        ds: the sweep's dataset (:func:`open_sweep`).
+
+    Returns:
+        A pandas DataFrame.
+    """
     import pandas as pd
 
     coords = [c for c in ds.coords if ds[c].dims == ("point",) and c != "point"]
@@ -641,7 +700,14 @@ def ensemble_table(ds):
     the other swept parameters, each scalar's mean over the completed seeds (``NAME``),
     its standard error std / sqrt(count) with std the sample standard deviation over
     the seeds (``NAME_sem``: the seeds are independent draws, so this is the uncertainty
-    of the mean), and ``count``, the completed seeds. None for a sweep without seeds."""
+    of the mean), and ``count``, the completed seeds.
+
+    Args:
+        ds: the sweep's dataset (:func:`open_sweep`).
+
+    Returns:
+        A pandas DataFrame, or None for a sweep without seeds.
+    """
     import pandas as pd
 
     seed = _coordinate_name(SEED_KEY)
@@ -679,9 +745,17 @@ ROUNDING_SPREAD = 1e-9
 
 
 def colour_range(values, uncertainty: float | None) -> tuple[float, float, str | None]:
-    """(vmin, vmax, note) for a map of ``values``: the colours span at least +-2 x the
-    quantity's uncertainty about the mean (or +-1e-9 relative without one), so that a
-    difference below it is not drawn as two saturated colours; the note says so."""
+    """The colour limits of a map: they span at least +-2 x the quantity's uncertainty
+    about the mean (or +-1e-9 relative without one), so that a difference below it is
+    not drawn as two saturated colours.
+
+    Args:
+        values: the mapped values.
+        uncertainty: the quantity's uncertainty, in its units, or None.
+
+    Returns:
+        (vmin, vmax, note), the note saying when the spread is below the uncertainty.
+    """
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
     if v.size == 0:

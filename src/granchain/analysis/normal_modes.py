@@ -68,7 +68,9 @@ def harmonic_chain_displacements(n: int, stiffness: float, mass: float, delta0: 
 
     Args:
         n: number of beads N (bead 0 held at delta0, right end free).
-        stiffness: spring constant k [N/m]; mass: bead mass m [kg]; delta0: [m].
+        stiffness: spring constant k [N/m].
+        mass: bead mass m [kg].
+        delta0: the wall's displacement [m].
         t: time or times [s].
     """
     t_arr = np.atleast_1d(np.asarray(t, dtype=np.float64))

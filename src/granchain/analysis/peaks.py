@@ -79,7 +79,13 @@ def find_peaks_behind_front(v, x0, min_fraction: float = MIN_FRACTION):
 def matching_peaks(peaks_a, peaks_b, position_tol: int = POSITION_TOL,
                    amplitude_tol: float = AMPLITUDE_TOL):
     """The peaks of one run that a second run confirms: those :func:`check_peaks`
-    agrees, whose arguments these are.
+    agrees.
+
+    Args:
+        peaks_a: the first run's peaks (:class:`Peak`).
+        peaks_b: the second run's.
+        position_tol: the largest difference of their fastest beads [beads].
+        amplitude_tol: the largest relative difference of their amplitudes.
 
     Returns:
         The peaks of ``peaks_a`` with a peak of ``peaks_b`` within both tolerances.

@@ -20,7 +20,14 @@ INTEGRATORS: dict[str, Integrator] = {cls.name: cls() for cls in _REGISTERED}
 
 
 def get(name: str) -> Integrator:
-    """The integrator called ``name`` (KeyError naming the known ones otherwise)."""
+    """The integrator of a name.
+
+    Args:
+        name: its registry name (``run.integrator``).
+
+    Raises:
+        KeyError: naming the known ones.
+    """
     try:
         return INTEGRATORS[name]
     except KeyError:

@@ -17,15 +17,28 @@ COUPLINGS_REACHED = 4
 
 
 def spectral_radius(matrix_fn, w: float) -> float:
-    """The spectral radius of ``matrix_fn(w)``, an integrator's amplification matrix at w =
-    omega dt."""
+    """The spectral radius of an integrator's amplification matrix.
+
+    Args:
+        matrix_fn: the matrix as a function of w.
+        w: omega dt [dimensionless].
+    """
     return float(max(abs(np.linalg.eigvals(matrix_fn(w)))))
 
 
 def stability_by_bisection(matrix_fn, hi: float) -> float:
-    """Largest omega*dt <= hi whose amplification matrix (on x'' = -omega^2 x) has
-    spectral radius <= 1, the first unstable value being located on a grid of 400 steps
-    before it is bisected (so that a stable island beyond it is not taken)."""
+    """The largest omega dt up to a bound whose amplification matrix (on x'' =
+    -omega^2 x) has spectral radius <= 1, the first unstable value being located on a
+    grid of 400 steps before it is bisected (so that a stable island beyond it is not
+    taken).
+
+    Args:
+        matrix_fn: the amplification matrix as a function of w = omega dt.
+        hi: the largest w searched.
+
+    Returns:
+        The stability limit of omega dt (``hi`` if stable up to it).
+    """
     lo = 1e-3
     tol = 1e-12
     grid = np.linspace(lo, hi, 401)
@@ -202,5 +215,10 @@ def _damped_limit(cls, ratio: float, undamped: float) -> float:
 
 
 def factorial_scaled(dt: float, derivatives) -> np.ndarray:
-    """The scaled derivatives dt^q / q! d_q of a list of derivatives d_q."""
+    """The scaled derivatives dt^q / q! d_q of a list of derivatives d_q.
+
+    Args:
+        dt: the time step [s].
+        derivatives: d_0, d_1, ... (arrays or numbers, d_q in units of x / s^q).
+    """
     return np.array([dt**q / math.factorial(q) * d for q, d in enumerate(derivatives)])

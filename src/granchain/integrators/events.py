@@ -12,7 +12,14 @@ from .base import Integrator, stability_by_bisection
 
 def amplification(w: float) -> np.ndarray:
     """The step on x'' = -x with h = w: (x, v) -> (x(h), v(h)) from the series of
-    degree DEGREE in x (DEGREE - 1 in v)."""
+    degree DEGREE in x (DEGREE - 1 in v).
+
+    Args:
+        w: omega dt [dimensionless].
+
+    Returns:
+        The 2 x 2 amplification matrix.
+    """
     out = np.zeros((2, 2))
     for col, (x0, v0) in enumerate(((1.0, 0.0), (0.0, 1.0))):
         c = np.zeros(DEGREE + 1)

@@ -10,9 +10,17 @@ from .base import Integrator, factorial_scaled, stability_by_bisection
 
 
 def amplification(w: float, eta: float = 0.0) -> np.ndarray:
-    """Gear5's step on x'' = -w^2 x - eta x' (w = omega dt, eta = b dt) in scaled
-    derivatives r_k = dt^k x^(k) / k!: r <- (I + c g^T) P r, the correction being
-    dt^2/2 x''(p) - p_2 with the predicted velocity p_1 / dt in the dissipative force."""
+    """Gear5's step on x'' = -w^2 x - eta x' in scaled derivatives r_k = dt^k x^(k) / k!:
+    r <- (I + c g^T) P r, the correction being dt^2/2 x''(p) - p_2 with the predicted
+    velocity p_1 / dt in the dissipative force.
+
+    Args:
+        w: omega dt [dimensionless].
+        eta: b dt, the damping rate times the step [dimensionless].
+
+    Returns:
+        The 6 x 6 amplification matrix.
+    """
     g = np.zeros(6)
     g[0] = -0.5 * w * w
     g[1] = -0.5 * eta
