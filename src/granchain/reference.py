@@ -14,7 +14,18 @@ from ._kernels.steppers import GEAR5_CORRECTOR, GEAR5_PREDICTOR
 
 
 def accelerations(law, u, inv_mass, lo=1, hi=None):
-    """a_i = (F(u_{i-1} - u_i) - F(u_i - u_{i+1})) / m_i on [lo, hi), zero elsewhere."""
+    """a_i = (F(u_{i-1} - u_i) - F(u_i - u_{i+1})) / m_i on [lo, hi), zero elsewhere.
+
+    Args:
+        law: the contact law (a :class:`~granchain.contact.ContactLaw`).
+        u: the displacements [m].
+        inv_mass: 1/m of each bead [1/kg].
+        lo: the first bead with an acceleration.
+        hi: one past the last (None: all).
+
+    Returns:
+        The accelerations [m/s^2], a new array.
+    """
     n = u.size
     hi = n if hi is None else hi
     f = law.force(u[:-1] - u[1:])  # f[j]: contact between beads j and j+1
@@ -26,7 +37,19 @@ def accelerations(law, u, inv_mass, lo=1, hi=None):
 
 
 def verlet_step(dt, law, y, inv_mass, lo=1, hi=None):
-    """Velocity Verlet in kick-drift form on y = (u, w = v - dt/2 a(u))."""
+    """Velocity Verlet in kick-drift form on y = (u, w = v - dt/2 a(u)).
+
+    Args:
+        dt: the time step [s].
+        law: the contact law (a :class:`~granchain.contact.ContactLaw`).
+        y: the state [2, n]: u [m] and w [m/s].
+        inv_mass: 1/m of each bead [1/kg].
+        lo: the first bead advanced (1: bead 0 held).
+        hi: one past the last bead advanced (None: all).
+
+    Returns:
+        The state after the step, a new [2, n] array.
+    """
     u, w = (row.copy() for row in y)
     s = slice(lo, hi)
     w[s] += dt * accelerations(law, u, inv_mass, lo, hi)[s]
@@ -35,7 +58,19 @@ def verlet_step(dt, law, y, inv_mass, lo=1, hi=None):
 
 
 def verlet_velocity(dt, law, y, inv_mass, lo=1, hi=None):
-    """v = w + dt/2 a(u) on [lo, hi), w elsewhere [m/s]."""
+    """The velocities of a Verlet state: v = w + dt/2 a(u) on [lo, hi), w elsewhere.
+
+    Args:
+        dt: the time step [s].
+        law: the contact law (a :class:`~granchain.contact.ContactLaw`).
+        y: the state [2, n]: u [m] and w [m/s].
+        inv_mass: 1/m of each bead [1/kg].
+        lo: the first bead advanced (1: bead 0 held).
+        hi: one past the last bead advanced (None: all).
+
+    Returns:
+        The velocities [m/s], a new array.
+    """
     v = y[1].copy()
     s = slice(lo, hi)
     v[s] += 0.5 * dt * accelerations(law, y[0], inv_mass, lo, hi)[s]
@@ -77,9 +112,21 @@ def rk4_step(dt, law, y, inv_mass, lo=1, hi=None):
 
 
 def gear5_step(dt, law, y, inv_mass, lo=1, hi=None):
-    """(next predicted rows, corrected rows) from the predicted scaled derivatives
-    y = P r(t_n), in the textbook order: correct, then predict (steppers.Gear5 stores
-    the same prediction as backward differences, T y)."""
+    """One Gear5 step in the textbook order: correct, then predict (steppers.Gear5
+    stores the same prediction as backward differences, T y).
+
+    Args:
+        dt: the time step [s].
+        law: the contact law (a :class:`~granchain.contact.ContactLaw`).
+        y: the predicted scaled derivatives y = P r(t_n) [6, n], r_q = dt^q u^(q) / q!
+            [m].
+        inv_mass: 1/m of each bead [1/kg].
+        lo: the first bead advanced (1: bead 0 held).
+        hi: one past the last bead advanced (None: all).
+
+    Returns:
+        (next predicted rows, corrected rows), new [6, n] arrays.
+    """
     s = slice(lo, hi)
     a = accelerations(law, y[0], inv_mass, lo, hi)
     corr = 0.5 * dt * dt * a[s] - y[2, s]
@@ -91,7 +138,22 @@ def gear5_step(dt, law, y, inv_mass, lo=1, hi=None):
 
 
 def observe(law, u, v, mass, lo, front_threshold, leading_threshold, e0):
-    """The observation fields of :mod:`granchain.observe` for one state, as a dict."""
+    """The observation fields of the compiled observer for one state.
+
+    Args:
+        law: the contact law (a :class:`~granchain.contact.ContactLaw`).
+        u: the displacements [m].
+        v: the velocities [m/s].
+        mass: the beads' masses [kg].
+        lo: the first bead that moves.
+        front_threshold: the front's edge, as a fraction of its amplitude.
+        leading_threshold: the leading edge's, as a fraction of the amplitude.
+        e0: the injected energy [J].
+
+    Returns:
+        A dict of the fields (energy [J], energy_error, front amplitude [m/s], index,
+        width [beads], leading index, centroid [bead] and energy [J]).
+    """
     energy = float(np.sum(0.5 * mass * v * v) + np.sum(law.energy(u[:-1] - u[1:])))
     out = {"energy": energy, "energy_error": abs(energy - e0) / (e0 if e0 > 0 else 1.0)}
     i_max = lo + int(np.argmax(v[lo:]))
@@ -159,15 +221,26 @@ def exact_bilinear_chain(stiffness, masses, u0, v0, t_end, *, traction_ratio=0.0
                          grid=None):
     """The exact motion of a chain of bilinear contacts (the events integrator's oracle).
 
-    ``stiffness`` [N/m]: k of each of the n - 1 contacts (contact j joins beads j and
-    j + 1; F = k delta compressed, r k delta stretched); beads below ``lo`` are held.
+    Contact j joins beads j and j + 1: F = k delta compressed, r k delta stretched.
     Between switches the motion is linear, z' = B z with z = (u, v, 1), taken exactly,
-    z(t) = expm(B t) z(0); a switch is a root of an overlap, bracketed on a grid of
-    ``grid`` [s] (default: 1/20 of the fastest period), where a sign change or an
-    extremum that crosses zero (two roots in one interval: a graze) is refined by
-    brentq. Assumed: an overlap has at most one extremum in a grid interval, convex
-    there (the grid is fine against every frequency). Returns (u, v, events), events a
-    list of (time [s], contact, +1 closed or -1 opened).
+    z(t) = expm(B t) z(0); a switch is a root of an overlap, bracketed on a grid, where
+    a sign change or an extremum that crosses zero (two roots in one interval: a graze)
+    is refined by brentq. Assumed: an overlap has at most one extremum in a grid
+    interval, convex there (the grid is fine against every frequency).
+
+    Args:
+        stiffness: k of each of the n - 1 contacts [N/m].
+        masses: the n beads' masses [kg].
+        u0: the displacements at t = 0 [m].
+        v0: the velocities at t = 0 [m/s].
+        t_end: the end [s].
+        traction_ratio: r [dimensionless].
+        lo: the beads below it are held.
+        grid: the bracketing grid [s] (default: 1/20 of the fastest period).
+
+    Returns:
+        (u [m], v [m/s], events) at t_end, events a list of (time [s], contact, +1
+        closed or -1 opened).
     """
     k = np.asarray(stiffness, dtype=float)
     m = np.asarray(masses, dtype=float)

@@ -87,7 +87,17 @@ HERTZ = {"law": "hertz", "young": 2e11, "poisson": 0.3}
 
 def toda_soliton(t, n, start, kappa=1.0):
     """(u, v) of the one-soliton solution of the Toda lattice (a = b = m = 1):
-    e^(-r_n) = 1 + sinh^2 kappa sech^2(kappa n - sinh(kappa) t)."""
+    e^(-r_n) = 1 + sinh^2 kappa sech^2(kappa n - sinh(kappa) t).
+
+    Args:
+        t: the time [s] (a = b = m = 1: scaled units).
+        n: the sites.
+        start: where the soliton is at t = 0 [site].
+        kappa: its inverse width.
+
+    Returns:
+        (u, v) of each site.
+    """
     from scipy.special import expit
 
     beta = math.sinh(kappa)
@@ -101,7 +111,13 @@ def toda_soliton(t, n, start, kappa=1.0):
 
 def case_toda(quick: bool) -> Case:
     """Toda lattice (a = b = m = 1): RK4 against the exact one-soliton solution, kappa = 1.
-    Toda lattice (a = b = m = 1): RK4 against the exact one-soliton solution, kappa = 1."""
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     n, start, t_end = (100, 30, 20.0) if quick else (160, 40, 40.0)
     unit_mass = {"radius": 0.5, "density": 1.0 / (4.0 / 3.0 * math.pi * 0.125)}
     _, res = _simulate({"chain": {"n": n, **unit_mass}, "contact": {"law": "toda", "a": 1.0,
@@ -124,7 +140,14 @@ def case_toda(quick: bool) -> Case:
 
 
 def case_harmonic_chain(quick: bool) -> Case:
-    """The paper's harmonic chain (r = 1): Gear5 against the exact normal-mode solution."""
+    """The paper's harmonic chain (r = 1): Gear5 against the exact normal-mode solution.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     from .analysis import harmonic_chain_displacements
 
     n, t = (300, 1e-3) if quick else (1500, 4e-3)
@@ -169,7 +192,14 @@ def lammps_reference() -> dict:
 
 
 def case_no_tension_lammps(quick: bool) -> Case:
-    """The paper's chain (r = 0) against LAMMPS: the same velocity Verlet in both codes."""
+    """The paper's chain (r = 0) against LAMMPS: the same velocity Verlet in both codes.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     ref = lammps_reference()
     c = ref["chain"]
     _, res = _simulate({"chain": {"n": c["n"], "radius": c["radius"], "density": c["density"],
@@ -201,7 +231,14 @@ def case_no_tension_lammps(quick: bool) -> Case:
 
 def case_nesterenko(quick: bool) -> Case:
     """Hertz striker of a bead's mass: the solitary wave's speed against Nesterenko's
-    long-wave solution."""
+    long-wave solution.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     cfg, res = _hertz_striker(1.0, steps=12000 if quick else 16000)
     chain = cfg.chain
     a = 2 * STEEL["radius"]
@@ -232,7 +269,14 @@ def case_nesterenko(quick: bool) -> Case:
 
 def case_hertz_symmetry(quick: bool) -> Case:
     """Hertz: the solitary wave's energy share at v0 = 1 and 1e-3 m/s, equal by the law's
-    scaling symmetry."""
+    scaling symmetry.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     shares = []
     for v0 in (1.0, 1e-3):
         cfg, res = _hertz_striker(v0, steps=8000 if quick else 16000)
@@ -252,7 +296,14 @@ def case_hertz_symmetry(quick: bool) -> Case:
 def case_dimer_band_edges(quick: bool) -> Case:
     """A precompressed steel-aluminium dimer, kicked: the force spectrum at a contact
     lies in the acoustic and optical bands of the linearised chain, and its highest
-    peak is the optical band's top, sqrt(2 K (1/m1 + 1/m2))."""
+    peak is the optical band's top, sqrt(2 K (1/m1 + 1/m2)).
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     n = 200
     pattern = [{"radius": 5e-3, "density": 7850.0}, {"radius": 5e-3, "density": 2700.0}]
     base = {"chain": {"n": n, **STEEL, "pattern": pattern}, "contact": HERTZ,
@@ -307,7 +358,18 @@ def _two_beads(contact, integrator, dt, t_end=2e-4, velocity=1.0, chain=None,
 def spring_dashpot_restitution(k, c, mass, rule, v=1.0):
     """e of two equal beads of ``mass`` through a spring k and a dashpot c: the textbook
     rule's exp(-zeta pi / sqrt(1 - zeta^2)); when the contact ends with its force, the
-    rate at the first root of k delta + c d(delta)/dt of the damped oscillation."""
+    rate at the first root of k delta + c d(delta)/dt of the damped oscillation.
+
+    Args:
+        k: the spring's stiffness [N/m].
+        c: the dashpot's coefficient [N s/m].
+        mass: each bead's mass [kg].
+        rule: "overlap" (the textbook end) or "force".
+        v: the approach speed [m/s] (e does not depend on it).
+
+    Returns:
+        The coefficient of restitution e [dimensionless].
+    """
     from scipy.optimize import brentq
 
     mu = mass / 2.0
@@ -353,19 +415,43 @@ def _dashpot_case(rule: str) -> Case:
 
 def case_dashpot_force(quick: bool) -> Case:
     """Two beads through a spring and dashpot, contact ending with its force: e against its
-    closed form."""
+    closed form.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     return _dashpot_case("force")
 
 
 def case_dashpot_overlap(quick: bool) -> Case:
     """Two beads through a spring and dashpot, contact ending with its overlap: e against
-    the textbook closed form."""
+    the textbook closed form.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     return _dashpot_case("overlap")
 
 
 def kuwabara_kono_restitution(prefactor, mass, gamma, v):
     """solve_ivp (DOP853, rtol 1e-12) of mu x'' = -A x^(3/2) - (3/2) A gamma x^(1/2) x',
-    until the force reaches zero."""
+    until the force reaches zero.
+
+    Args:
+        prefactor: A [N/m^1.5].
+        mass: each bead's mass [kg].
+        gamma: the viscous time [s].
+        v: the approach speed [m/s].
+
+    Returns:
+        The coefficient of restitution e [dimensionless].
+    """
     from scipy.integrate import solve_ivp
 
     mu = mass / 2.0
@@ -385,7 +471,14 @@ def kuwabara_kono_restitution(prefactor, mass, gamma, v):
 
 def case_kuwabara_kono(quick: bool) -> Case:
     """Two beads under Kuwabara-Kono's law: the coefficient of restitution against
-    solve_ivp."""
+    solve_ivp.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     gamma, v = 2e-6, 0.5
     cfg, res, e = _two_beads({**HERTZ, "viscous": gamma}, "rk4", 2e-9, t_end=1e-4,
                              velocity=v, chain=STEEL, run={"sensors": [0]})
@@ -400,7 +493,14 @@ def case_kuwabara_kono(quick: bool) -> Case:
 
 
 def case_kuwabara_kono_one_fifth(quick: bool) -> Case:
-    """1 - e grows as v^(1/5) at small damping: the slope of log(1 - e) on log v."""
+    """1 - e grows as v^(1/5) at small damping: the slope of log(1 - e) on log v.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     gamma = 2e-7
     speeds = [1 / 32, 1.0] if quick else [1 / 1024, 1 / 32, 1.0]
     losses = []
@@ -423,7 +523,14 @@ def case_kuwabara_kono_one_fifth(quick: bool) -> Case:
 
 
 def case_unequal_spheres(quick: bool) -> Case:
-    """Hertz, steel on aluminium spheres: the contact duration against its closed form."""
+    """Hertz, steel on aluminium spheres: the contact duration against its closed form.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     from scipy.special import gamma as gamma_fn
 
     from .contact import hertz_prefactor
@@ -451,7 +558,14 @@ def case_unequal_spheres(quick: bool) -> Case:
 
 
 def case_tapered(quick: bool) -> Case:
-    """The energy a tapered Hertz chain carries past its middle, against q."""
+    """The energy a tapered Hertz chain carries past its middle, against q.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
 
     from .contact import hertz_prefactor
 
@@ -488,7 +602,16 @@ def case_tapered(quick: bool) -> Case:
 def striker_by_solve_ivp(result, prefactor: float, v: float):
     """The final velocities [m/s] of the run ``result`` (a striker at v [m/s] on beads at
     rest, uniform Hertz prefactor [N/m^1.5]) by solve_ivp (DOP853, rtol 1e-12) of the
-    same masses, and ``max |v_i - v_i,ivp| / v`` against the run's."""
+    same masses, and ``max |v_i - v_i,ivp| / v`` against the run's.
+
+    Args:
+        result: the run (:class:`~granchain.Result`).
+        prefactor: the Hertz prefactor A [N/m^1.5].
+        v: the striker's speed [m/s].
+
+    Returns:
+        (the velocities [m/s] by solve_ivp, the largest difference relative to v).
+    """
     from scipy.integrate import solve_ivp
 
     masses = result.data.mass.values
@@ -518,7 +641,14 @@ def _collision_time(probe: dict, v: float) -> float:
 
 def case_heavy_striker(quick: bool) -> Case:
     """A striker five times a bead's mass launches a train of solitary waves (Job, Melo,
-    Sokolow and Sen 2007): the velocity profile against an independent solver."""
+    Sokolow and Sen 2007): the velocity profile against an independent solver.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     n, ratio, v = (40, 5.0, 0.1) if quick else (80, 5.0, 0.1)
     bead = 4.0 / 3.0 * math.pi * STEEL["radius"] ** 3 * STEEL["density"]
     probe = {"chain": {"n": n, **STEEL}, "contact": HERTZ,
@@ -568,7 +698,13 @@ def _disordered_striker(n, spread, seed, v=0.1, record=True, integrator="verlet"
 
 def decay_per_bead(force_max, first=30, margin=20):
     """kappa [1/bead]: minus the slope of log F_max,j on j, from contact ``first`` to
-    ``margin`` contacts before the last one the pulse reached."""
+    ``margin`` contacts before the last one the pulse reached.
+
+    Args:
+        force_max: the largest force each contact felt [N].
+        first: the first contact of the fit.
+        margin: the contacts left out before the last one reached.
+    """
     last = int(np.flatnonzero(force_max > 0.0)[-1]) - margin
     j = np.arange(first, last)
     return float(-np.polyfit(j, np.log(force_max[first:last]), 1)[0])
@@ -576,7 +712,14 @@ def decay_per_bead(force_max, first=30, margin=20):
 
 def case_disorder(quick: bool) -> Case:
     """A pulse in a chain of random masses decays exponentially; its mean decay per bead
-    over seeds, against the spread; and one disordered chain against solve_ivp."""
+    over seeds, against the spread; and one disordered chain against solve_ivp.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     n, seeds, spreads = (200, 8, [0.05, 0.1]) if quick else (400, 16, [0.025, 0.05, 0.1])
     means, errors = [], []
     for spread in spreads:
@@ -621,7 +764,14 @@ def _convergence(dts, errors, design: int):
 
 def case_energy_balance_order(quick: bool) -> Case:
     """With dissipation, E + D converges at RK4's order, on a loaded chain whose contacts
-    stay closed (no contact event: the motion is smooth)."""
+    stay closed (no contact event: the motion is smooth).
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     dts = [1.6e-7, 8e-8, 4e-8] if quick else [1.6e-7, 8e-8, 4e-8, 2e-8]
     errors = []
     for dt in dts:
@@ -655,7 +805,14 @@ def case_energy_balance_order(quick: bool) -> Case:
 
 def case_events_exact(quick: bool) -> Case:
     """The events integrator converges at order 8 to the exact motion of a short
-    no-tension chain, switch for switch."""
+    no-tension chain, switch for switch.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
     from .config import Chain
     from .reference import exact_bilinear_chain
 
@@ -771,7 +928,12 @@ it comes from. SI units throughout.</p>
 
 def check_out_dir(out: Path, force: bool) -> None:
     """The folder may be new, empty, a previous validation's (its marker file), or
-    anything with ``force``; otherwise a one-line ConfigError (nothing is written)."""
+    anything with ``force``; otherwise a one-line ConfigError (nothing is written).
+
+    Args:
+        out: the folder.
+        force: whether the user said ``--force``.
+    """
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out '{out}' is a file, not a folder")
     if out.is_dir() and any(out.iterdir()) and not (out / MARKER).exists() and not force:
@@ -781,8 +943,18 @@ def check_out_dir(out: Path, force: bool) -> None:
 
 def run_validation(out: str | Path, *, quick: bool = False, force: bool = False,
                    cases=None, log=print) -> list[Case]:
-    """Run ``cases`` (default :data:`CASES`) and write the page to ``out``; the cases,
-    each passed or not."""
+    """Run the verification cases and write their page.
+
+    Args:
+        out: the folder: report.html, summary.json, each case's curves in data/.
+        quick: the shorter cases.
+        force: whether a folder of other files may be written into.
+        cases: the case functions to run (default :data:`CASES`).
+        log: where each verdict is printed.
+
+    Returns:
+        The cases, each passed or not.
+    """
     from .files import atomic_write
 
     cases = CASES if cases is None else cases

@@ -46,14 +46,29 @@ def style():
 
 
 def new(width=6.0, height=3.8, rows=1):
-    """A figure of ``rows`` axes stacked vertically (inches; constrained layout)."""
+    """A figure of axes stacked vertically (constrained layout).
+
+    Args:
+        width: its width [inch].
+        height: its height [inch].
+        rows: how many axes.
+
+    Returns:
+        (figure, axes), axes one Axes or an array of ``rows``.
+    """
     fig = Figure(figsize=(width, height), layout="constrained")
     ax = fig.subplots(rows, 1)
     return fig, ax
 
 
 def time_axis_ms(ax, axis: str = "x", label: str = "$t$ [ms]"):
-    """Label a time axis whose data were given in ms, with at most 6 round ticks."""
+    """Label a time axis whose data were given in ms, with at most 6 round ticks.
+
+    Args:
+        ax: the Axes.
+        axis: "x" or "y".
+        label: the axis label.
+    """
     target = ax.xaxis if axis == "x" else ax.yaxis
     target.set_label_text(label)
     if target.get_scale() == "linear":
@@ -61,7 +76,16 @@ def time_axis_ms(ax, axis: str = "x", label: str = "$t$ [ms]"):
 
 
 def save(fig, directory: Path, name: str) -> list[Path]:
-    """Write the figure as PNG and PDF; return both paths."""
+    """Write a figure as PNG and PDF, in the figures' style.
+
+    Args:
+        fig: the Figure.
+        directory: where to write (created if missing).
+        name: the file name, without suffix.
+
+    Returns:
+        The two paths.
+    """
     directory.mkdir(parents=True, exist_ok=True)
     paths = [directory / f"{name}.png", directory / f"{name}.pdf"]
     with style():

@@ -16,7 +16,12 @@ MARKER = ".granchain-reproduce"
 
 def claim_directory(out: Path, force: bool = False) -> None:
     """Refuse (ConfigError) an existing, non-empty directory that holds no reproduction,
-    unless ``force``; then mark ``out`` as a reproduction's."""
+    unless ``force``; then mark ``out`` as a reproduction's.
+
+    Args:
+        out: the reproduction's folder.
+        force: whether the user said ``--force``.
+    """
     from ..errors import ConfigError
 
     if out.exists() and not out.is_dir():
@@ -113,7 +118,15 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
 def lyapunov_of(plan: Plan, path: Path):
     """The main chain's Lyapunov exponent (:func:`granchain.chaos.lyapunov_exponent`),
     from ``path`` when it holds this very computation (same parameters and kernels),
-    else computed and written there."""
+    else computed and written there.
+
+    Args:
+        plan: the :class:`~granchain.reproduce.plan.Plan`.
+        path: the file that keeps the estimate (JSON).
+
+    Returns:
+        The :class:`granchain.chaos.LyapunovEstimate`.
+    """
     from .._kernels import KERNEL_DIGEST
     from ..chaos import LyapunovEstimate, lyapunov_exponent
     from ..config import Chain

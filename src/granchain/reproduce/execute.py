@@ -54,7 +54,11 @@ def _run_one(spec: RunSpec, path: str) -> tuple[str, float]:
 
 
 def cost(spec: RunSpec) -> float:
-    """Rough relative cost (steps x beads x integrator factor), to start long runs first."""
+    """Rough relative cost (steps x beads x integrator factor), to start long runs first.
+
+    Args:
+        spec: the run's :class:`~granchain.reproduce.plan.RunSpec`.
+    """
     from ..integrators import INTEGRATORS
 
     factor = INTEGRATORS[spec.run.get("integrator", "gear5")].relative_cost
@@ -64,7 +68,14 @@ def cost(spec: RunSpec) -> float:
 
 def kernel_key(spec: RunSpec) -> tuple[str, str]:
     """What selects a run's compiled kernels: its integrator and the numba type of its
-    compiled law (runs of one key share every kernel)."""
+    compiled law (runs of one key share every kernel).
+
+    Args:
+        spec: the run's :class:`~granchain.reproduce.plan.RunSpec`.
+
+    Returns:
+        (integrator name, the numba type of the compiled law).
+    """
     from numba import typeof
 
     cfg = _config_of(spec)
@@ -74,7 +85,14 @@ def kernel_key(spec: RunSpec) -> tuple[str, str]:
 def each_kernel_first(todo: list[RunSpec]) -> list[RunSpec]:
     """``todo`` (longest first) with the longest run of each kernel key moved ahead: the
     processes then compile each kernel once, side by side, before the runs that share it
-    load it, instead of two compiling the same one at once."""
+    load it, instead of two compiling the same one at once.
+
+    Args:
+        todo: the run specs to run, longest first.
+
+    Returns:
+        The same specs, reordered.
+    """
     seen, first, rest = set(), [], []
     for spec in todo:
         key = kernel_key(spec)
@@ -87,7 +105,19 @@ def execute(runs: list[RunSpec], data_dir: Path, workers: int = 2, log=print,
             force: bool = False) -> dict:
     """Run every spec not already done; return {name: Result}, every run's compute
     time [s] (from its result file, so that a reused run keeps its own) and the names of
-    the reused runs."""
+    the reused runs.
+
+    Args:
+        runs: the run specs of the plan.
+        data_dir: where each run's result file is written.
+        workers: the processes that run them.
+        log: where progress is printed.
+        force: whether a file that is no granchain result may be replaced.
+
+    Returns:
+        A dict of ``results`` (``{name: Result}``), ``timings`` (each run's compute
+        time [s]) and ``reused`` (the names of the reused runs).
+    """
     data_dir.mkdir(parents=True, exist_ok=True)
     paths = {s.name: data_dir / f"{s.name}.nc" for s in runs}
     todo = [s for s in runs if not _is_done(s, paths[s.name], force)]

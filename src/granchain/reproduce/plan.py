@@ -64,6 +64,14 @@ def _name_k(k: float) -> str:
 
 
 def build(quick: bool) -> Plan:
+    """The plan of the reproduction.
+
+    Args:
+        quick: the reduced size of ``reproduce --quick`` (N = 400, a fifth of the times).
+
+    Returns:
+        The :class:`Plan`, with every run, the figures' times and the fit windows.
+    """
     scale = 0.2 if quick else 1.0
     n = 400 if quick else 1500
     t_end = 1.4e-2 * scale
@@ -135,7 +143,16 @@ def build(quick: bool) -> Plan:
 
 
 def scaled_times(k: float, t_end: float, dt: float) -> dict:
-    """dt, t_end and sample_every scaled by sqrt(1e7 / k) (see the module docstring)."""
+    """dt, t_end and sample_every scaled by sqrt(1e7 / k) (see the module docstring).
+
+    Args:
+        k: the stiffness [N/m].
+        t_end: the run's end at k = 1e7 N/m [s].
+        dt: its time step [s].
+
+    Returns:
+        {"t_end", "dt", "sample_every"} [s] at k.
+    """
     f = math.sqrt(PAPER_K / k)
     return {"t_end": t_end * f, "dt": dt * f, "sample_every": 1e-7 * f}
 
@@ -146,7 +163,12 @@ SPACING = 1e-2
 
 def nice_dt(limit: float, t_end: float) -> float:
     """The largest dt <= ``limit`` of the form {1, 2, 2.5, 5} x 10^k [s] that divides
-    ``t_end`` into a whole number of steps."""
+    ``t_end`` into a whole number of steps.
+
+    Args:
+        limit: the largest time step allowed [s].
+        t_end: the run's end [s].
+    """
     candidates = [m * 10.0 ** e for e in range(-13, -5) for m in (1.0, 2.0, 2.5, 5.0)]
     for dt in sorted(candidates, reverse=True):
         steps = t_end / dt
@@ -160,7 +182,15 @@ def fixed_time_point(plan: Plan, k: float) -> dict:
     the fit window [t_end / 14, t_end] then spans omega t from sqrt(k/m) t_end / 14 to
     sqrt(k/m) t_end, ten times farther at 100 times k. dt keeps at least the paper's
     steps per period (1e-8 s sqrt(1e7/k), rounded down to a divisor of t_end); the
-    chain holds the front with a margin."""
+    chain holds the front with a margin.
+
+    Args:
+        plan: the :class:`Plan`.
+        k: the stiffness [N/m].
+
+    Returns:
+        The point's overrides, ``{dotted key: value}``.
+    """
     speed = 1002.59 * math.sqrt(k / PAPER_K)  # c_s = 2R sqrt(k/m) of the paper's beads
     n = max(plan.n, int(math.ceil(1.07 * speed * plan.t_end / SPACING)) + 50)
     dt = nice_dt(plan.dt * math.sqrt(PAPER_K / k), plan.t_end)
@@ -174,7 +204,14 @@ INVARIANCE_DELTA0 = 3e-4
 
 def robustness_sweep(plan: Plan):
     """The k sweep at fixed times in seconds (:func:`fixed_time_point`), and one run at
-    another delta0 that checks the model's scale invariance."""
+    another delta0 that checks the model's scale invariance.
+
+    Args:
+        plan: the :class:`Plan`.
+
+    Returns:
+        The :class:`~granchain.sweep.SweepSpec`.
+    """
     from ..sweep import SweepSpec
 
     base = {"chain": {"n": plan.n, "delta0": 5e-4},
@@ -195,8 +232,20 @@ def quick_plan() -> Plan:
 
 
 def events_run_name(dt: float) -> str:
+    """The name of the events integrator's run at a time step.
+
+    Args:
+        dt: its time step [s].
+    """
     return f"events_dt{dt:g}"
 
 
 def peaks_run_name(plan: Plan, dt: float) -> str:
+    """The name of the fixed-step run that counts the secondary peaks at a time step
+    (the main run at the plan's own dt).
+
+    Args:
+        plan: the :class:`Plan`.
+        dt: the time step [s].
+    """
     return "main" if dt == plan.dt else f"peaks_dt{dt:g}"

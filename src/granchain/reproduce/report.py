@@ -28,6 +28,14 @@ def _compare(paper, ours):
 
 
 def main_table(s: dict) -> str:
+    """The HTML table of the paper's numbers beside ours.
+
+    Args:
+        s: the summary (:func:`granchain.reproduce.summary.compute`).
+
+    Returns:
+        The table's HTML ("" where the summary holds none).
+    """
     rows = [_row(["quantity", "paper", "ours", "ours / paper", "unit", "notes"], "th")]
     for k, e in s["sound_speed"].items():
         rows.append(_row([f"sound speed c_s, k = {k} N/m", _fmt(e["paper"], 6),
@@ -69,6 +77,14 @@ def main_table(s: dict) -> str:
 
 
 def robustness_table(s: dict) -> str:
+    """The HTML table of what moves alpha and beta: each analysis choice's shift.
+
+    Args:
+        s: the summary (:func:`granchain.reproduce.summary.compute`).
+
+    Returns:
+        The table's HTML ("" where the summary holds none).
+    """
     r = s["robustness"]
     head = r["headline"]
     rows = [_row(["analysis choice", "alpha", "shift", "beta", "shift"], "th"),
@@ -99,6 +115,14 @@ def robustness_table(s: dict) -> str:
 
 
 def study_table(s: dict) -> str:
+    """The HTML table of the integrator study: the largest energy error against dt and its order.
+
+    Args:
+        s: the summary (:func:`granchain.reproduce.summary.compute`).
+
+    Returns:
+        The table's HTML ("" where the summary holds none).
+    """
     study = s["integrator_study"]["ours"]
     dts = list(next(iter(next(iter(study.values())).values()))["max_energy_error"])
     rows = [_row(["chain", "integrator", *[f"dt = {d} s" for d in dts], "order"], "th")]
@@ -110,6 +134,14 @@ def study_table(s: dict) -> str:
 
 
 def peaks_table(s: dict) -> str:
+    """The HTML table of the secondary peaks counted against dt (fixed step).
+
+    Args:
+        s: the summary (:func:`granchain.reproduce.summary.compute`).
+
+    Returns:
+        The table's HTML ("" where the summary holds none).
+    """
     e = s["secondary_peaks"]
     rows = [_row(["dt [s]", "compared with", "raw", "agreed", "agreed from the front"], "th")]
     for r in e["by_dt"]:
@@ -139,6 +171,14 @@ def peaks_table(s: dict) -> str:
 
 
 def events_table(s: dict) -> str:
+    """The HTML table of the secondary peaks of the events integrator against its dt.
+
+    Args:
+        s: the summary (:func:`granchain.reproduce.summary.compute`).
+
+    Returns:
+        The table's HTML ("" where the summary holds none).
+    """
     e = s.get("events_peaks")
     if not e:
         return ""
@@ -181,6 +221,20 @@ def events_table(s: dict) -> str:
 
 def write(out: Path, summary: dict, notes: list[str], figures: list[tuple[str, str, Path]],
           timing: dict) -> Path:
+    """Write the reproduction's report.html: the tables, the notes, the figures and
+    the timings.
+
+    Args:
+        out: the reproduction's folder.
+        summary: the summary (as summary.json holds it).
+        notes: the notes on where we differ from the paper.
+        figures: (name, caption, PNG path) of each figure.
+        timing: total, simulation and analysis times [s], workers, each run's compute time
+            [s] and the reused runs.
+
+    Returns:
+        The report's path.
+    """
     parts = ["<!doctype html><html><head><meta charset='utf-8'>",
              "<title>granchain: Shock propagation in a granular chain, reproduced</title>",
              "<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;"

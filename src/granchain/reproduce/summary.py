@@ -125,8 +125,20 @@ def _analysis_choices(plan: Plan, results: dict, key: str, central: float, by_th
 
 def compute(plan: Plan, results: dict, robustness=None,
             lyapunov=None) -> tuple[dict, list[str]]:
-    """``robustness``: the sweep store (xarray Dataset) of :func:`plan.robustness_sweep`;
-    ``lyapunov``: the :class:`granchain.chaos.LyapunovEstimate` of the main chain."""
+    """Every number of the reproduction, from its runs: what summary.json holds.
+
+    Args:
+        plan: the :class:`~granchain.reproduce.plan.Plan`.
+        results: its runs, {name: :class:`~granchain.Result`}.
+        robustness: the sweep store (xarray Dataset) of
+            :func:`~granchain.reproduce.plan.robustness_sweep`, or None.
+        lyapunov: the :class:`granchain.chaos.LyapunovEstimate` of the main chain, or
+            None.
+
+    Returns:
+        (summary, notes), the numbers as a dict, each with its definition, uncertainty
+        (``stat``, ``sys``) and the paper's value, and the notes on where we differ.
+    """
     main = results["main"]
     chain = main.chain
     notes: list[str] = []
@@ -299,6 +311,13 @@ def secondary_peaks(results: dict, plan: Plan) -> tuple[dict, str | None]:
     A peak is counted when it and every peak between it and the front are confirmed by
     the run at dt/2 (:func:`granchain.analysis.peaks.check_peaks`). The peaks shown in
     fig2 are the counted ones and the next PEAKS_SHOWN_BEYOND, each with its verdict.
+
+    Args:
+        results: the reproduction's runs, {name: Result}.
+        plan: the :class:`~granchain.reproduce.plan.Plan`.
+
+    Returns:
+        (the counts and peaks as a dict, the note or None).
     """
     main = results["main"]
     _, peaks = _peaks(main)
@@ -393,7 +412,17 @@ def events_peaks(results: dict, plan: Plan, lyapunov=None,
     """The secondary peaks with every contact switch located (the events integrator),
     counted between its dt, against the fixed-step gear5 run (which counts
     ``fixed_step_count`` between dt and dt/2), with the chaos that bounds them (the
-    Lyapunov exponent, when given)."""
+    Lyapunov exponent, when given).
+
+    Args:
+        results: the reproduction's runs, {name: Result}.
+        plan: the :class:`~granchain.reproduce.plan.Plan`.
+        lyapunov: the :class:`granchain.chaos.LyapunovEstimate`, or None.
+        fixed_step_count: the peaks the fixed-step runs agree on.
+
+    Returns:
+        (the counts and peaks as a dict, the note).
+    """
     dts = sorted(plan.event_dts)
     finest = dts[0]
     decade = next((d for d in dts if abs(d / finest - 10) < 1e-9), dts[1])
@@ -510,7 +539,16 @@ def _paper_claim(by_dt: list[dict], paper_dt: float) -> dict:
 def robustness_summary(s: dict, robustness, chain) -> dict:
     """What can move alpha and beta: the analysis choices (the systematic uncertainty's
     list) and k at fixed times in seconds, where the fit window covers a different range
-    of omega t; and the scale invariance in delta0, measured on one run."""
+    of omega t; and the scale invariance in delta0, measured on one run.
+
+    Args:
+        s: the summary so far (alpha and beta with their ``sys_by_choice``).
+        robustness: the sweep store of the k sweep and the delta0 check.
+        chain: the main run's chain configuration.
+
+    Returns:
+        The robustness section of the summary.
+    """
     from .plan import INVARIANCE_DELTA0
 
     choices = [{"choice": name, "alpha": s["alpha"]["sys_by_choice"].get(name),
