@@ -180,3 +180,53 @@ def test_the_docstring_examples_run(name):
     failed, attempted = doctest.testmod(importlib.import_module(name), report=True,
                                         optionflags=doctest.ELLIPSIS)
     assert attempted and not failed
+
+
+def _public_functions():
+    """(qualified name, function) of every public function and method the API reference
+    shows: the modules outside the kernel layer, what each exports."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    import granchain
+
+    for info in pkgutil.walk_packages(granchain.__path__, "granchain."):
+        if "_kernels" in info.name or info.name.rsplit(".", 1)[-1].startswith("_"):
+            continue
+        module = importlib.import_module(info.name)
+        names = getattr(module, "__all__", None) or [n for n in dir(module)
+                                                      if not n.startswith("_")]
+        for name in names:
+            obj = getattr(module, name, None)
+            if getattr(obj, "__module__", None) != info.name:
+                continue  # imported from elsewhere: checked where it is defined
+            if inspect.isfunction(obj):
+                yield f"{info.name}.{name}", obj
+            elif inspect.isclass(obj):
+                for attr, f in vars(obj).items():
+                    if not attr.startswith("_") and inspect.isfunction(f):
+                        yield f"{info.name}.{name}.{attr}", f
+
+
+def test_every_public_function_documents_each_parameter_in_its_args():
+    # one docstring style (Google): each parameter named in Args, which the reference
+    # renders as its parameter list. The CLI commands are documented by their options,
+    # which --help shows; their docstrings are the commands' help text
+    import inspect
+
+    undocumented = []
+    for name, f in _public_functions():
+        if name.startswith("granchain.cli."):
+            continue
+        params = [p.name for p in inspect.signature(f).parameters.values()
+                  if p.name not in ("self", "cls")
+                  and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+        doc = inspect.getdoc(f) or ""
+        args = re.search(r"^Args:\n((?:    .*\n?|\n)*)", doc, flags=re.M)
+        named = set(re.findall(r"^    (\w+)(?: \(.*?\))?:", args.group(1), flags=re.M)
+                    ) if args else set()
+        missing = [p for p in params if p not in named]
+        if missing:
+            undocumented.append(f"{name}: {', '.join(missing)}")
+    assert not undocumented, undocumented
