@@ -9,9 +9,10 @@ from __future__ import annotations
 import json
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from pathlib import Path
 
+from .._pool import process_pool
 from ..config import Chain, Config, Run, check_compatible
 from ..errors import ConfigError
 from ..result import Result, load
@@ -130,7 +131,7 @@ def execute(runs: list[RunSpec], data_dir: Path, workers: int = 2, log=print,
         workers = max(1, min(workers, len(todo), os.cpu_count() or 1))
         log(f"  {len(todo)} runs on {workers} processes")
         done = 0
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        with process_pool(workers) as pool:
             futures = [pool.submit(_run_one, s, str(paths[s.name])) for s in todo]
             for fut in as_completed(futures):
                 name, seconds = fut.result()
