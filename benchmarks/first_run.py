@@ -5,8 +5,10 @@ second clone or environment of the same version) that shares the per-user cache.
 Each case runs in a fresh process with XDG_CACHE_HOME pointing at a temporary folder, so
 nothing outside it is read or written. `--reproduce` also times
 `granchain reproduce --quick` (or the full one with `--full`) on the warm cache.
+`--validate` times `granchain validate --quick` on one process and on two, each first
+with an empty cache of its own and then warm, side by side.
 
-    python benchmarks/first_run.py [--reproduce [--full]]
+    python benchmarks/first_run.py [--reproduce [--full]] [--validate]
 """
 
 from __future__ import annotations
@@ -45,6 +47,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reproduce", action="store_true")
     parser.add_argument("--full", action="store_true")
+    parser.add_argument("--validate", action="store_true")
     args = parser.parse_args()
     source = Path(granchain.__file__).parent
     with tempfile.TemporaryDirectory() as tmp:
@@ -73,6 +76,33 @@ def main() -> None:
                 raise SystemExit(p.stderr[-3000:])
             print(f"granchain reproduce{'' if args.full else ' --quick'} (warm cache): "
                   f"{time.perf_counter() - t0:.1f} s wall")
+        if args.validate:
+            validate_side_by_side(tmp, env)
+
+
+def validate_side_by_side(tmp: Path, env: dict) -> None:
+    """`granchain validate --quick` on 1 and 2 processes, empty cache then warm."""
+    walls = {}
+    for workers in (1, 2):
+        cache_env = {**env, "XDG_CACHE_HOME": str(tmp / f"cache_validate_{workers}")}
+        for state in ("empty cache", "warm cache"):
+            out = tmp / f"validation_{workers}_{state.split()[0]}"
+            cmd = [sys.executable, "-c", "import sys; sys.path.insert(0, sys.argv[1]); "
+                   "sys.argv = ['granchain', 'validate', '--quick', '--out', sys.argv[2], "
+                   "'--workers', sys.argv[3]]; from granchain.cli import main; main()",
+                   str(tmp / "first"), str(out), str(workers)]
+            t0 = time.perf_counter()
+            p = subprocess.run(cmd, env=cache_env, capture_output=True, text=True)
+            if p.returncode != 0:
+                raise SystemExit(p.stderr[-3000:])
+            walls[workers, state] = time.perf_counter() - t0
+    print(f"granchain validate --quick, {os.cpu_count()} cores")
+    for state in ("empty cache", "warm cache"):
+        one, two = walls[1, state], walls[2, state]
+        print(f"{state:12s} 1 process {one:7.1f} s, 2 processes {two:7.1f} s: "
+              f"ratio {one / two:.2f}")
+        figure(f"validate --quick, {state}, 1 / 2 processes", one / two, "x",
+               "wall time on one process over two")
 
 
 if __name__ == "__main__":

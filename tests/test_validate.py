@@ -54,3 +54,48 @@ def test_validation_leaves_a_foreign_folder_alone(tmp_path):
     with pytest.raises(validate.ConfigError, match="not a granchain validation"):
         run_validation(tmp_path / "mine", cases=(_passing,), log=lambda m: None)
     assert sorted(p.name for p in (tmp_path / "mine").iterdir()) == ["notes.txt"]
+
+
+def test_cases_sharing_kernels_run_in_one_task_after_theirs():
+    tasks = validate._tasks(validate.CASES)
+    assert sorted(i for task in tasks for i in task) == list(range(len(validate.CASES)))
+    names = [[validate.CASES[i].__name__ for i in task] for task in tasks]
+    for follower, lead in validate.SAME_KERNELS_AS.items():
+        task = next(t for t in names if follower in t)
+        assert task.index(lead) < task.index(follower)
+
+
+def test_cases_on_two_processes_are_reported_in_their_order(tmp_path):
+    lines = []
+    cases = run_validation(tmp_path / "v", cases=(_passing, _failing, _passing_late),
+                           workers=2, log=lines.append)
+    assert [c.name for c in cases] == ["always_on", "always_off", "also_on"]
+    assert sorted(line.split()[0] for line in lines) == ["[1/3]", "[2/3]", "[3/3]"]
+    summary = json.loads((tmp_path / "v" / "summary.json").read_text())
+    assert list(summary["results"]) == ["always_on", "always_off", "also_on"]
+
+
+def _passing_late(quick):
+    import time
+
+    time.sleep(0.2)
+    return Case("also_on", "a case that passes", "one number", "a test", 1.0, 1.0, 0.5)
+
+
+def test_ctrl_c_stops_a_validation_at_once_in_one_line(tmp_path):
+    import os
+    import signal
+    import time
+
+    p = subprocess.Popen([sys.executable, "-m", "granchain.cli", "validate", "--quick",
+                          "--out", str(tmp_path / "v")], stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    first = p.stderr.readline()  # the first case is done: the others queued or running
+    assert first.startswith("[1/"), first
+    t0 = time.perf_counter()
+    os.killpg(p.pid, signal.SIGINT)  # as Ctrl-C: the whole process group
+    err = p.communicate(timeout=60)[1]
+    assert p.returncode == 130
+    assert time.perf_counter() - t0 < 10  # not after the queued cases have run
+    assert err.strip().splitlines()[-1] == "granchain: validation interrupted; no report written"
+    assert "Traceback" not in err and not (tmp_path / "v" / "report.html").exists()

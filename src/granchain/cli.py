@@ -328,6 +328,10 @@ def reproduce(
                          log=lambda m: typer.echo(m, err=True))
     except ConfigError as err:
         _fail(str(err))
+    except KeyboardInterrupt:
+        typer.echo(f"granchain: reproduction interrupted; the finished runs are kept in "
+                   f"{out / 'data'}, and the same command reuses them", err=True)
+        raise typer.Exit(130) from None
 
 
 @app.command(help="Check every law and excitation against a number computed without "
@@ -340,14 +344,19 @@ def validate(
                                         "cases (what the test suite runs).")] = False,
     force: Annotated[bool, typer.Option("--force", help="Write into a non-empty directory "
                                         "that holds no validation.")] = False,
+    workers: Annotated[int, typer.Option("--workers", help="Processes for the independent "
+                                         "cases.", min=1)] = 2,
 ):
     from .validate import run_validation
 
     try:
-        cases = run_validation(out, quick=quick, force=force,
+        cases = run_validation(out, quick=quick, force=force, workers=workers,
                                log=lambda m: typer.echo(m, err=True))
     except ConfigError as err:
         _fail(str(err))
+    except KeyboardInterrupt:
+        typer.echo("granchain: validation interrupted; no report written", err=True)
+        raise typer.Exit(130) from None
     failed = [c.name for c in cases if not c.passed]
     typer.echo(f"{len(cases) - len(failed)} of {len(cases)} cases pass; written "
                f"{out / 'report.html'}")

@@ -859,6 +859,14 @@ CASES = (case_toda, case_harmonic_chain, case_no_tension_lammps, case_nesterenko
          case_kuwabara_kono, case_kuwabara_kono_one_fifth, case_energy_balance_order,
          case_events_exact)
 
+#: cases that run the kernels of an earlier one: on a pool they run after it, in its
+#: process, which has them compiled already
+SAME_KERNELS_AS = {"case_hertz_symmetry": "case_nesterenko",
+                   "case_heavy_striker": "case_nesterenko",
+                   "case_tapered": "case_unequal_spheres",
+                   "case_dashpot_overlap": "case_dashpot_force",
+                   "case_kuwabara_kono_one_fifth": "case_kuwabara_kono"}
+
 
 def _figure_png(case: Case) -> bytes:
     from .figures.common import new, style
@@ -941,8 +949,54 @@ def check_out_dir(out: Path, force: bool) -> None:
                           "another --out or pass --force")
 
 
+def _savez(path, labels, arrays) -> None:
+    with open(path, "wb") as f:  # a file object: np.savez would add .npz to a name
+        np.savez(f, labels=labels, **arrays)
+
+
+def _timed_cases(makes, quick: bool) -> list[Case]:
+    """``make(quick)`` of each case function in turn, with the seconds each took."""
+    done = []
+    for make in makes:
+        t0 = time.perf_counter()
+        case = make(quick)
+        case.seconds = time.perf_counter() - t0
+        done.append(case)
+    return done
+
+
+def _tasks(cases) -> list[list[int]]:
+    """The cases' indices in tasks: each case alone, or after the case whose kernels it
+    runs (:data:`SAME_KERNELS_AS`), in that case's task."""
+    index = {getattr(make, "__name__", ""): i for i, make in enumerate(cases)}
+    tasks: dict[int, list[int]] = {}
+    for i, make in enumerate(cases):
+        lead = index.get(SAME_KERNELS_AS.get(getattr(make, "__name__", ""), ""))
+        tasks.setdefault(lead if lead is not None and lead < i else i, []).append(i)
+    return list(tasks.values())
+
+
+def _each_case(cases, quick: bool, workers: int):
+    """(index, case) of each case function as it finishes: in this process, or on a pool
+    of ``workers`` processes (the cases are independent; each compiles its own kernels,
+    so a cold run is mostly compiling, side by side)."""
+    if workers <= 1 or len(cases) <= 1:
+        for i, make in enumerate(cases):
+            yield i, _timed_cases([make], quick)[0]
+        return
+    from concurrent.futures import as_completed
+
+    from ._pool import process_pool
+
+    with process_pool(workers) as pool:
+        futures = {pool.submit(_timed_cases, [cases[i] for i in task], quick): task
+                   for task in _tasks(cases)}
+        for fut in as_completed(futures):
+            yield from zip(futures[fut], fut.result(), strict=True)
+
+
 def run_validation(out: str | Path, *, quick: bool = False, force: bool = False,
-                   cases=None, log=print) -> list[Case]:
+                   cases=None, log=print, workers: int = 2) -> list[Case]:
     """Run the verification cases and write their page.
 
     Args:
@@ -950,35 +1004,40 @@ def run_validation(out: str | Path, *, quick: bool = False, force: bool = False,
         quick: the shorter cases.
         force: whether a folder of other files may be written into.
         cases: the case functions to run (default :data:`CASES`).
-        log: where each verdict is printed.
+        log: where each verdict is printed, as each case finishes.
+        workers: the processes that run the cases (1: this one), at most the CPUs.
 
     Returns:
-        The cases, each passed or not.
+        The cases in their order, each passed or not.
     """
+    import os
+
     from .files import atomic_write
 
     cases = CASES if cases is None else cases
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ConfigError(f"invalid workers = {workers!r}; allowed: an integer >= 1")
     out = Path(out)
     check_out_dir(out, force)
     out.mkdir(parents=True, exist_ok=True)
     (out / MARKER).write_text("written by granchain validate\n")
     (out / "data").mkdir(exist_ok=True)
-    done: list[Case] = []
+    workers = min(workers, len(cases), os.cpu_count() or 1)
+    by_index: dict[int, Case] = {}
     pngs: dict[str, bytes] = {}
-    for make in cases:
-        t0 = time.perf_counter()
-        case = make(quick)
-        case.seconds = time.perf_counter() - t0
-        done.append(case)
+    for i, case in _each_case(cases, quick, workers):
+        by_index[i] = case
         pngs[case.name] = _figure_png(case)
         arrays = {}
         for k, (_label, x, y, _) in enumerate(case.curves):
             arrays[f"x{k}"], arrays[f"y{k}"] = np.asarray(x, float), np.asarray(y, float)
-        np.savez(out / "data" / f"{case.name}.npz", labels=np.array(
-            [c[0] for c in case.curves]), **arrays)
-        log(f"{'pass' if case.passed else 'FAIL'}  {case.name}: ours {case.ours:.10g}, "
-            f"expected {case.expected:.10g} (tolerance {case.tolerance:.3g} {case.unit}; "
-            f"{case.seconds:.1f} s)")
+        labels = np.array([c[0] for c in case.curves])
+        atomic_write(out / "data" / f"{case.name}.npz",
+                     lambda tmp, arrays=arrays, labels=labels: _savez(tmp, labels, arrays))
+        log(f"[{len(by_index)}/{len(cases)}] {'pass' if case.passed else 'FAIL'}  "
+            f"{case.name}: ours {case.ours:.10g}, expected {case.expected:.10g} "
+            f"(tolerance {case.tolerance:.3g} {case.unit}; {case.seconds:.1f} s)")
+    done = [by_index[i] for i in range(len(cases))]
     summary = {"granchain_version": __version__, "quick": quick,
                "passed": sum(c.passed for c in done), "cases": len(done),
                "results": {c.name: c.summary() for c in done}}
