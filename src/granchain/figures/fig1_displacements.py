@@ -6,16 +6,6 @@ CAPTION = ("Displacements of the beads at propagation times equal to 6x10^-3 s, 
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     d = results["main"].data
     fig, ax = new(7.0, 3.8)
     for t in plan.fig1_times:

@@ -8,16 +8,6 @@ CAPTION = ("Velocities of the beads after 1.4x10^-2 s. Below, behind the front: 
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     d = results["main"].data
     snap = d.isel(t_snap=-1)
     fig, (ax, zoom) = new(6.0, 5.6, rows=2)

@@ -10,16 +10,6 @@ CAPTION = ("Curves of displacements for different values for the ratio of the el
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     fig, ax = new(7.0, 3.8)
     for r in plan.traction_ratios:
         res = results["main"] if r == 0.0 else results[f"traction_r{r:g}"]

@@ -11,16 +11,6 @@ CAPTION = ("Double-logarithmic plot of the width of the front wave versus time. 
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     main = results["main"]
     d = main.data
     t, w = d.t.values[1:], d.front_width.values[1:]

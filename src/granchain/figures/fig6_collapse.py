@@ -8,16 +8,6 @@ CAPTION = ("Collapse of the front wave shape to a single curve verifying the sca
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     vf = summary["v_f"]
     alpha, beta = vf["alpha"], vf["beta_prime"]
     fig, ax = new()

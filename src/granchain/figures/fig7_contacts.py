@@ -10,16 +10,6 @@ CAPTION = ("Spatio-temporal evolution of beads contacts. The first one hundred c
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     fig, ax = new(5.0, 5.6)
     contacts(results["main"], ax, until=plan.contacts_until)
     time_axis_ms(ax, "y")

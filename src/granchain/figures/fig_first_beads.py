@@ -10,16 +10,6 @@ CAPTION = ("Evolution of the ten first beads of the chain from 0 s to 9x10^-5 s 
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     d = results["main"].data
     t = d.t_snap.values
     sel = t <= plan.first_beads_until * (1 + 1e-9)

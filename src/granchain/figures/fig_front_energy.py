@@ -6,16 +6,6 @@ CAPTION = ("Energy decrease of the first wave versus time (the paper's commented
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     d = results["main"].data
     e0 = float(d.energy[0])
     fig, ax = new()

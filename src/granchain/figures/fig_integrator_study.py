@@ -10,16 +10,6 @@ CAPTION = ("Maximum relative energy error against the time step for each integra
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     fig, ax = new(7.5, 3.8)
     study = summary["integrator_study"]["ours"]
     colors = {"verlet": "tab:blue", "rk4": "tab:orange", "gear5": "tab:green"}

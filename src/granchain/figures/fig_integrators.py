@@ -6,16 +6,6 @@ CAPTION = ("Relative energy error versus time for velocity Verlet, RK4 and Gear5
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     fig, ax = new()
     for name, label in (("main_verlet", "Verlet"), ("main_rk4", "RK4"), ("main", "Gear5")):
         d = results[name].data

@@ -12,16 +12,6 @@ CAPTION = ("Secondary peaks at the final time against the time step: every forwa
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     peaks = summary["secondary_peaks"]
     rows = sorted(peaks["by_dt"], key=lambda r: r["dt_s"])
     dts = np.array([r["dt_s"] for r in rows])

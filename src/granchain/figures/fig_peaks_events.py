@@ -17,16 +17,6 @@ CAPTION = ("Secondary peaks with every contact switch located (events integrator
 
 
 def make(results, summary, plan):
-    """Draw the figure that ``CAPTION`` describes.
-
-    Args:
-        results: the reproduction's runs, {run name: :class:`~granchain.Result`}.
-        summary: the reproduction's numbers (what summary.json holds), as a dict.
-        plan: the :class:`~granchain.reproduce.plan.Plan` they were run from.
-
-    Returns:
-        The matplotlib Figure.
-    """
     e = summary["events_peaks"]
     finest, decade = e["compared_dt_s"]
     fig, (top, middle, bottom) = new(7.0, 8.0, rows=3)
