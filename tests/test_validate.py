@@ -83,19 +83,34 @@ def _passing_late(quick):
 
 
 def test_ctrl_c_stops_a_validation_at_once_in_one_line(tmp_path):
+    # the CLI on one quick case and three of a minute each: interrupted once the quick
+    # one is reported, it must not wait for the others (running or queued)
     import os
     import signal
     import time
 
-    p = subprocess.Popen([sys.executable, "-m", "granchain.cli", "validate", "--quick",
-                          "--out", str(tmp_path / "v")], stderr=subprocess.PIPE, text=True,
-                         start_new_session=True)
-    first = p.stderr.readline()  # the first case is done: the others queued or running
-    assert first.startswith("[1/"), first
+    code = """if True:
+        import sys, time
+        from granchain import cli, validate
+
+        def quick_case(quick):
+            return validate.Case("quick", "t", "q", "r", 1.0, 1.0, 0.5)
+
+        def minute_case(quick):
+            time.sleep(60)
+
+        validate.CASES = (quick_case, minute_case, minute_case, minute_case)
+        sys.argv = ["granchain", "validate", "--out", sys.argv[1]]
+        cli.main()
+    """
+    p = subprocess.Popen([sys.executable, "-c", code, str(tmp_path / "v")],
+                         stderr=subprocess.PIPE, text=True, start_new_session=True)
+    first = p.stderr.readline()
+    assert first.startswith("[1/4] pass  quick"), first
     t0 = time.perf_counter()
     os.killpg(p.pid, signal.SIGINT)  # as Ctrl-C: the whole process group
-    err = p.communicate(timeout=60)[1]
+    err = p.communicate(timeout=120)[1]
     assert p.returncode == 130
-    assert time.perf_counter() - t0 < 10  # not after the queued cases have run
+    assert time.perf_counter() - t0 < 20  # not after the minute cases
     assert err.strip().splitlines()[-1] == "granchain: validation interrupted; no report written"
     assert "Traceback" not in err and not (tmp_path / "v" / "report.html").exists()
