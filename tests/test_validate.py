@@ -103,8 +103,11 @@ def test_ctrl_c_stops_a_validation_at_once_in_one_line(tmp_path):
         sys.argv = ["granchain", "validate", "--out", sys.argv[1]]
         cli.main()
     """
+    # SIGINT restored in the child: a test process (an xdist worker) may ignore it, and
+    # an ignored signal stays ignored in its children
     p = subprocess.Popen([sys.executable, "-c", code, str(tmp_path / "v")],
-                         stderr=subprocess.PIPE, text=True, start_new_session=True)
+                         stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     first = p.stderr.readline()
     assert first.startswith("[1/4] pass  quick"), first
     t0 = time.perf_counter()
