@@ -188,7 +188,7 @@ def _maybe_switching(z_a, z_b, width, sign, n, j0):
     crossing = (g_b < 0.0) & (0.0 <= g_a)
     dipping = (r_a < 0.0) & (0.0 < r_b) & (np.minimum(g_a + r_a * width,
                                                       g_b - r_b * width) < 0.0)
-    return [j for j in np.flatnonzero(crossing | dipping) if j >= j0]
+    return [int(j) for j in np.flatnonzero(crossing | dipping) if j >= j0]
 
 
 def _first_switch(b, z_a, z_b, s_a, s_b, j, sign, n, xtol):
