@@ -117,3 +117,13 @@ def test_ctrl_c_stops_a_validation_at_once_in_one_line(tmp_path):
     assert time.perf_counter() - t0 < 20  # not after the minute cases
     assert err.strip().splitlines()[-1] == "granchain: validation interrupted; no report written"
     assert "Traceback" not in err and not (tmp_path / "v" / "report.html").exists()
+
+
+@pytest.mark.parametrize("command", ["validate", "reproduce"])
+def test_workers_below_one_is_refused_in_one_line_and_writes_nothing(command, tmp_path):
+    p = subprocess.run([sys.executable, "-m", "granchain.cli", command, "--workers", "0",
+                        "--out", str(tmp_path / "out")], capture_output=True, text=True)
+    assert p.returncode == 2
+    assert p.stderr.strip().splitlines() == [
+        "granchain: error: invalid --workers = 0; allowed: an integer >= 1"]
+    assert not (tmp_path / "out").exists()

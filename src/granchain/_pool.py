@@ -6,6 +6,21 @@ from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 
+from .errors import ConfigError
+
+
+def check_workers(workers) -> None:
+    """Refuse a process count below 1, in one line.
+
+    Args:
+        workers: the processes asked for (``--workers``).
+
+    Raises:
+        ConfigError: naming the parameter and its allowed range.
+    """
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ConfigError(f"invalid --workers = {workers!r}; allowed: an integer >= 1")
+
 
 @contextmanager
 def process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:

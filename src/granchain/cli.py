@@ -316,7 +316,7 @@ def reproduce(
     quick: Annotated[bool, typer.Option("--quick", help="Reduced size for a first look "
                                         "(N=400, every time scaled by 0.2).")] = False,
     workers: Annotated[int, typer.Option("--workers", help="Processes for the independent "
-                                         "runs.", min=1)] = 2,
+                                         "runs; at least 1.")] = 2,
     force: Annotated[bool, typer.Option("--force", help="Write into a non-empty directory "
                                         "that holds no reproduction, replacing files there "
                                         "that are not granchain results.")] = False,
@@ -345,7 +345,7 @@ def validate(
     force: Annotated[bool, typer.Option("--force", help="Write into a non-empty directory "
                                         "that holds no validation.")] = False,
     workers: Annotated[int, typer.Option("--workers", help="Processes for the independent "
-                                         "cases.", min=1)] = 2,
+                                         "cases; at least 1.")] = 2,
 ):
     from .validate import run_validation
 

@@ -1012,11 +1012,11 @@ def run_validation(out: str | Path, *, quick: bool = False, force: bool = False,
     """
     import os
 
+    from ._pool import check_workers
     from .files import atomic_write
 
     cases = CASES if cases is None else cases
-    if not (isinstance(workers, int) and workers >= 1):
-        raise ConfigError(f"invalid workers = {workers!r}; allowed: an integer >= 1")
+    check_workers(workers)
     out = Path(out)
     check_out_dir(out, force)
     out.mkdir(parents=True, exist_ok=True)

@@ -55,12 +55,14 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
         The summary (what ``summary.json`` holds).
     """
     from .. import figures
+    from .._pool import check_workers
     from ..errors import ConfigError
     from ..figures.common import save, style
     from ..files import atomic_write
     from . import report, summary
     from .execute import execute
 
+    check_workers(workers)
     out = Path(out)
     claim_directory(out, force)
     t0 = time.perf_counter()
