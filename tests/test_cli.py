@@ -40,6 +40,28 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path):
         assert not out.exists()
 
 
+def test_bad_option_values_get_one_line_naming_the_option_and_its_range(tmp_path):
+    out = tmp_path / "x.nc"
+    for args, words in [(("run", "--threads", "0"), ("--threads", ">= 1", "greater than")),
+                        (("run", "--checkpoint-every", "-1"), ("--checkpoint-every",)),
+                        (("sweep", "s.toml", "--workers", "0"), ("--workers", "greater than")),
+                        (("run", "--threads", "two"), ("--threads", "integer")),
+                        (("run", "--no-such-option"), ("--no-such-option",)),
+                        (("show", "--out", str(out)), ("--out",))]:
+        p = granchain(*args, "--out", str(out), cwd=tmp_path)
+        lines = p.stderr.strip().splitlines()
+        assert p.returncode == 2 and len(lines) == 1 and "Traceback" not in p.stderr, (
+            args, p.stderr)
+        assert lines[0].startswith(f"granchain {args[0]}: error: ")
+        assert any(word in lines[0] for word in words), (args, lines[0])
+        assert not out.exists() and not (tmp_path / "x.zarr").exists()
+    p = granchain("show")
+    assert p.returncode == 2 and p.stderr.strip() == (
+        "granchain show: error: Missing argument 'result'. (see granchain show --help)")
+    bare = granchain()  # no command: the help, as before
+    assert bare.returncode == 2 and "Commands:" in bare.stdout + bare.stderr
+
+
 def test_existing_output_is_not_overwritten_without_force(tmp_path):
     out = tmp_path / "x.nc"
     out.write_text("precious")

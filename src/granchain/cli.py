@@ -573,12 +573,42 @@ def plot(
     _write_figure(out, force, make)
 
 
+def usage_error_line(err) -> str:
+    """One line for a usage error that click would print as usage, hint and message.
+
+    Args:
+        err: the ``UsageError`` click raised while parsing the command line.
+
+    Returns:
+        ``COMMAND: error: MESSAGE (see COMMAND --help)``, the message naming the parameter
+        and, for a value out of range, the allowed range.
+    """
+    command = err.ctx.command_path if err.ctx is not None else "granchain"
+    message = " ".join(err.format_message().split())
+    return f"{command}: error: {message} (see {command} --help)"
+
+
 def main() -> None:
     from .extras import missing_extra
 
+    try:  # typer 0.2x parses with its own copy of click, older ones with click
+        from typer._click import exceptions as click_errors
+    except ImportError:  # pragma: no cover
+        from click import exceptions as click_errors
+    help_for_no_arguments = getattr(click_errors, "NoArgsIsHelpError", ())
+
     try:
-        app()
-    except KeyboardInterrupt:  # pragma: no cover
+        code = app(standalone_mode=False, prog_name="granchain")
+    except help_for_no_arguments as err:  # bare `granchain`: the help, as click shows it
+        err.show()
+        sys.exit(err.exit_code)
+    except click_errors.UsageError as err:  # bad option value, missing argument: one line
+        typer.echo(usage_error_line(err), err=True)
+        sys.exit(2)
+    except click_errors.ClickException as err:
+        typer.echo(f"granchain: error: {err.format_message()}", err=True)
+        sys.exit(err.exit_code)
+    except (KeyboardInterrupt, typer.Abort):  # pragma: no cover
         typer.echo("granchain: interrupted", err=True)
         sys.exit(130)
     except ImportError as err:  # a command that needs an extra that is not installed
@@ -587,6 +617,7 @@ def main() -> None:
             raise
         typer.echo(f"granchain: error: this command {message}", err=True)
         sys.exit(2)
+    sys.exit(code if isinstance(code, int) else 0)
 
 
 if __name__ == "__main__":
