@@ -239,7 +239,7 @@ class Simulation:
         self._setup_schedule()
         self._compile()
         for _ in range(2):  # the second time with E(0) known
-            self._segment(0, 0, self.samples, 0, self._probes(), observe_first=True)
+            self._segment(0, 0, self.samples, 0, self.probes, observe_first=True)
             self.obs[0] = self.samples[0, 1]  # E(0)
             # the energy error's scale: E(0), or what a force pulse can put in
             self.obs[4] = self.obs[0] if self.obs[0] > 0 else self.model.energy_scale()
@@ -358,12 +358,11 @@ class Simulation:
             if count > 1:
                 self.blocks = steppers.Blocks(count, self.run.parallel_min_beads)
         scratch = self.samples[:1].copy()
-        probes = None
-        if self._probes() is not None:
-            probes = steppers.Probes(self.sensors, self.probes.values[:1].copy(),
-                                     self.probes.maxima[:, :0].copy(),
-                                     self.probes.totals.copy(),
-                                     self.probes.per_contact.copy())
+        # always probes, even with nothing to record beyond the samples: one compiled
+        # loop per integrator and law, not two (what they record is compiled in by type)
+        probes = steppers.Probes(self.sensors, self.probes.values[:1].copy(),
+                                 self.probes.maxima[:, :0].copy(), self.probes.totals.copy(),
+                                 self.probes.per_contact.copy())
         self.problem = steppers.Problem(
             self.integ, self.law, self.inv_mass, self.mass, self.lo, self.run.window,
             self.stride, self.v_scale, self.obs, self.run.flush_subnormals, self.blocks,
@@ -390,14 +389,6 @@ class Simulation:
         total = self.spec.switch_count(self.work)
         return self.integ.log[:min(total, self.integ.log.shape[0])].copy()
 
-    def _probes(self):
-        """The probes the kernels fill, or None when there is nothing to record (no
-        sensors, wall, maxima or force pulse): the loop then compiles without them."""
-        if (self.sensors.size or self.model.right.kind == "wall" or self.run.record_maxima
-                or self.model.excitation.kind == "force" or self.model.dissipative):
-            return self.probes
-        return None
-
     def _record(self, step_no):
         y, nc, t = self.y, self.n_contacts, self.clock.time_of(step_no)
         if step_no not in self.snap_set and step_no not in self.contact_set:
@@ -415,7 +406,7 @@ class Simulation:
         """The velocities of every bead [m/s] (valid after a kept step: an observed one
         or the end of a segment)."""
         out = np.zeros(self.chain.n)
-        self._segment(self.step_no, 0, self.samples, self.n_samples, self._probes(),
+        self._segment(self.step_no, 0, self.samples, self.n_samples, self.probes,
                       velocities=out)
         return out
 
@@ -473,7 +464,7 @@ class Simulation:
                 # the state and its step count are recorded together (see signals_deferred)
                 self.step_no, self.active, self.n_samples, status = self._segment(
                     start, clock.segment(start, next_event, chunk), self.samples,
-                    self.n_samples, self._probes())
+                    self.n_samples, self.probes)
                 elapsed = time.perf_counter() - t0
                 self.run_s += elapsed
                 step_no = self.step_no
