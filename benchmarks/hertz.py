@@ -14,17 +14,15 @@ Run: python benchmarks/hertz.py [--steps 20000] [--repeat 3] [--skip-lammps]
    fastest bead and its velocity after the same Verlet steps agree to 1e-8 relative), then
    LAMMPS's loop time against granchain's kernel time per bead-step, alternating.
 3. Window: a striker launches a solitary wave on 1e4 and on 1e6 beads; the same
-   simulated time, with and without default snapshots; the wall-time ratio. Beside it,
-   the minor page faults each run takes (memory touched for the first time: the arrays
-   of n beads that a run must hold, its result's among them) and what they cost on this
-   machine (a fault's time measured on a fresh array), the part of the difference that
-   is memory being mapped rather than work.
+   simulated time, with and without default snapshots; the wall-time ratio, and each
+   run's time outside the kernel (set-up and result: the arrays of n beads a run must
+   hold, state, masses, radii and the result's, cost O(n) however little of the chain
+   the wave reaches).
 """
 
 from __future__ import annotations
 
 import argparse
-import resource
 import shutil
 import statistics
 import time
@@ -95,35 +93,15 @@ def lammps_run(lmp: str, steps: int) -> dict:
                       rho=RHO, delta0=DELTA0, dt=DT)
 
 
-def minor_faults() -> int:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt
-
-
-def fault_cost_us(mb: int = 64) -> float:
-    """Time of one minor page fault [us]: the first write of a fresh array (page faults
-    and the write) less a second write of it (the write alone), over its faults."""
-    costs = []
-    for _ in range(5):
-        a = np.empty(mb * 2**20 // 8)
-        f0, t0 = minor_faults(), time.perf_counter()
-        a.fill(1.0)
-        t1, f1 = time.perf_counter(), minor_faults()
-        a.fill(2.0)
-        t2 = time.perf_counter()
-        costs.append(((t1 - t0) - (t2 - t1)) / max(f1 - f0, 1) * 1e6)
-        del a
-    return statistics.median(costs)
-
-
 def window_run(n: int, snapshots: bool) -> dict:
     c = gc.Chain(n=n, radius=R, density=RHO, contact=HERTZ,
                  excitation={"kind": "striker", "velocity": 1.0})
     t_end = 1e-2  # the wave at bead ~670
-    f0, t0 = minor_faults(), time.perf_counter()
+    t0 = time.perf_counter()
     res = gc.simulate(c, t_end=t_end, dt=2e-8, integrator="verlet", sample_every=1e-6,
                       **({} if snapshots else {"snapshots": []}))
     return {"wall_s": time.perf_counter() - t0, "run_s": res.diagnostics["run_s"],
-            "front": int(res.data.front_index[-1]), "faults": minor_faults() - f0}
+            "front": int(res.data.front_index[-1])}
 
 
 def main():
@@ -178,7 +156,6 @@ def main():
         figure("Hertz, LAMMPS / granchain per bead-step", statistics.median(ratios), "x",
                "LAMMPS gran/hertz/history; target >= 30")
 
-    fault_us = fault_cost_us()
     for snaps in (False, True):
         window_run(10_000, snaps)  # compile, allocate once
         small, large = [], []
@@ -193,11 +170,10 @@ def main():
               f"{ws:.3f} s wall ({ks:.3f} s kernel), 1e6 beads {wl:.3f} s ({kl:.3f} s); "
               f"ratio {wl / ws:.2f} wall, {kl / ks:.2f} kernel (target <= 1.1); front at "
               f"bead {small[0]['front']} and {large[0]['front']}")
-        faults = (statistics.median(r["faults"] for r in large)
-                  - statistics.median(r["faults"] for r in small))
-        print(f"   1e6 beads take {faults:.0f} more minor page faults ({faults * resource.getpagesize() / 2**20:.0f} "
-              f"MB first touched); at {fault_us:.2f} us a fault here, "
-              f"{faults * fault_us * 1e-3:.0f} ms of the {(wl - ws) * 1e3:.0f} ms difference")
+        outside = [statistics.median(r["wall_s"] - r["run_s"] for r in runs) * 1e3
+                   for runs in (small, large)]
+        print(f"   outside the kernel (set-up and result): {outside[0]:.0f} ms on 1e4 beads, "
+              f"{outside[1]:.0f} ms on 1e6")
         figure(f"striker, 1e6 / 1e4 beads, wall ({'snapshots' if snaps else 'no snapshots'})",
                wl / ws, "x", "the window: target <= 1.1")
 
