@@ -40,26 +40,48 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path):
         assert not out.exists()
 
 
+ONE_LINE_CASES = """
+import contextlib, io, json, sys
+from granchain.cli import main
+for args in json.loads(sys.argv[1]):
+    sys.argv = ["granchain", *args]
+    err, out = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+        try:
+            main()
+            code = 0
+        except SystemExit as exit:
+            code = exit.code
+    print(json.dumps([code, err.getvalue(), out.getvalue()]))
+"""
+
+
 def test_bad_option_values_get_one_line_naming_the_option_and_its_range(tmp_path):
+    import json
+
     out = tmp_path / "x.nc"
-    for args, words in [(("run", "--threads", "0"), ("--threads", ">= 1", "greater than")),
-                        (("run", "--checkpoint-every", "-1"), ("--checkpoint-every",)),
-                        (("sweep", "s.toml", "--workers", "0"), ("--workers", "greater than")),
-                        (("run", "--threads", "two"), ("--threads", "integer")),
-                        (("run", "--no-such-option"), ("--no-such-option",)),
-                        (("show", "--out", str(out)), ("--out",))]:
-        p = granchain(*args, "--out", str(out), cwd=tmp_path)
-        lines = p.stderr.strip().splitlines()
-        assert p.returncode == 2 and len(lines) == 1 and "Traceback" not in p.stderr, (
-            args, p.stderr)
+    cases = [(["run", "--threads", "0"], ("--threads", "greater than or equal to 1")),
+             (["run", "--checkpoint-every", "-1"], ("--checkpoint-every", "greater than")),
+             (["sweep", "s.toml", "--workers", "0"], ("--workers", "greater than")),
+             (["run", "--threads", "two"], ("--threads", "integer")),
+             (["run", "--no-such-option"], ("--no-such-option",)),
+             (["show", "--out", str(out)], ("--out",))]
+    calls = [args + ["--out", str(out)] for args, _ in cases] + [["show"], []]
+    p = subprocess.run([sys.executable, "-c", ONE_LINE_CASES, json.dumps(calls)],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    results = [json.loads(line) for line in p.stdout.splitlines()]
+    for (args, words), (code, err, _) in zip(cases, results, strict=False):
+        lines = err.strip().splitlines()
+        assert code == 2 and len(lines) == 1 and "Traceback" not in err, (args, err)
         assert lines[0].startswith(f"granchain {args[0]}: error: ")
-        assert any(word in lines[0] for word in words), (args, lines[0])
-        assert not out.exists() and not (tmp_path / "x.zarr").exists()
-    p = granchain("show")
-    assert p.returncode == 2 and p.stderr.strip() == (
+        assert all(word in lines[0] for word in words), (args, lines[0])
+    assert not out.exists() and not (tmp_path / "x.zarr").exists()
+    code, err, _ = results[-2]  # a missing argument
+    assert code == 2 and err.strip() == (
         "granchain show: error: Missing argument 'result'. (see granchain show --help)")
-    bare = granchain()  # no command: the help, as before
-    assert bare.returncode == 2 and "Commands:" in bare.stdout + bare.stderr
+    code, err, text = results[-1]  # no command: the help, as before
+    assert code == 2 and "Commands:" in err + text
 
 
 def test_existing_output_is_not_overwritten_without_force(tmp_path):
