@@ -69,6 +69,9 @@ def test_the_contact_map_and_its_absence(result):
         bare.plot_contacts()
     with pytest.raises(ValueError, match="two snapshots"):
         bare.plot_spacetime()
+    for t in (-1e-5, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="allowed: a time >= 0"):
+            bare.plot_profile(t)
 
 
 def test_a_notebook_shows_a_summary_table(result):

@@ -88,6 +88,8 @@ def profile(result, t: float | None = None, ax=None, field: str = "v"):
     d = result.data
     _need(field in ("u", "v"), f"invalid field {field!r}: 'u' or 'v'")
     _need(d.sizes.get("t_snap", 0) >= 1, "a profile needs a snapshot (run.snapshots)")
+    _need(t is None or (np.isfinite(t) and t >= 0.0),
+          f"invalid t = {t!r}; allowed: a time >= 0 [s]")
     times = d.t_snap.values
     k = len(times) - 1 if t is None else int(np.argmin(np.abs(times - t)))
     values = d[field].values[k]
