@@ -71,7 +71,8 @@ def test_bad_option_values_get_one_line_naming_the_option_and_its_range(tmp_path
                        cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
     results = [json.loads(line) for line in p.stdout.splitlines()]
-    for (args, words), (code, err, _) in zip(cases, results, strict=False):
+    assert len(results) == len(calls), p.stdout
+    for (args, words), (code, err, _) in zip(cases, results[:len(cases)], strict=True):
         lines = err.strip().splitlines()
         assert code == 2 and len(lines) == 1 and "Traceback" not in err, (args, err)
         assert lines[0].startswith(f"granchain {args[0]}: error: ")
