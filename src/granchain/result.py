@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 import xarray as xr
 
 from ._kernels.observe import PROBE_COLUMNS
@@ -71,7 +72,8 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
         data_vars[name] = ("t", samples[:, col].astype(dtype),
                            {"long_name": long_name, "units": units})
     coords_extra: dict[str, Any] = {}
-    contact_id = ("contact_id", np.arange(model.n - 1), {
+    # range indexes: a long chain's index coordinates are not built value by value
+    contact_id = ("contact_id", pd.RangeIndex(model.n - 1), {
         "long_name": "contact j, between beads j and j+1", "units": "1"})
     if model.scales is not None:  # contacts that differ: what each one is
         coords_extra["contact_id"] = contact_id
@@ -149,7 +151,8 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
     coords: dict[str, Any] = {
         "t": ("t", t, {"long_name": "time of the sample", "units": "s"}),
         "t_snap": ("t_snap", snap_t, {"long_name": "time of the snapshot", "units": "s"}),
-        "bead": ("bead", np.arange(chain.n), {"long_name": "bead index i", "units": "1"}),
+        "bead": ("bead", pd.RangeIndex(chain.n), {"long_name": "bead index i",
+                                                  "units": "1"}),
         "x0": ("bead", model.beads.rest_positions(),
                {"long_name": "rest position x_i0 of the touching beads", "units": "m"}),
         **coords_extra,
