@@ -379,8 +379,12 @@ def test_initial_state_over_the_moving_beads_is_the_whole_chain_computation(rng,
     forces.accelerations(chain.law.kernel_law(), u0, inv_mass, a0, 1, 300)
     whole = spec.initial_rows(chain.law, u0, v0, a0, inv_mass, 1, DT)
     np.testing.assert_array_equal(y, whole)
-    assert steppers.last_nonzero(y) == np.flatnonzero(np.any(whole != 0.0, axis=0))[-1]
-    assert steppers.last_nonzero(np.zeros((2, 5))) == -1
+    last = np.flatnonzero(np.any(whole != 0.0, axis=0))[-1]
+    assert steppers.last_nonzero(y, 300) == last
+    assert last < spec.initial_reach(chain.model(), moving, 300, 1)  # zero from there on
+    assert steppers.last_nonzero(y, last) == np.flatnonzero(np.any(whole[:, :last] != 0.0,
+                                                                   axis=0))[-1]
+    assert steppers.last_nonzero(np.zeros((2, 5)), 5) == -1
 
 
 @settings(deadline=None)  # the first call compiles

@@ -206,13 +206,16 @@ class Simulation:
         self._bind(chain, run, model)
         n, dt = chain.n, run.dt
         u0, v0 = self.model.initial_state()
+        extent = self.model.initial_extent  # beads beyond are at rest: no pass reads them
         self.initial = None if initial is None else (u0.copy(), v0.copy())
-        self.window_threshold = _window_threshold(self.model, run, u0, v0)
-        self.y = np.ascontiguousarray(self.spec.initial_state(self.model, u0, v0,
-                                                              self.inv_mass, self.lo, dt))
+        self.window_threshold = _window_threshold(self.model, run, u0[:extent],
+                                                  v0[:extent])
+        self.y = np.ascontiguousarray(self.spec.initial_state(
+            self.model, u0, v0, self.inv_mass, self.lo, dt, extent=extent))
         self.work = np.zeros((self.spec.kernel.WORK_ROWS, n))
         self.integ = self.spec.kernel_for(dt, run)
-        moving = int(max(steppers.last_nonzero(self.y) + 1, self.lo))
+        reach = self.spec.initial_reach(self.model, extent, n, self.lo)
+        moving = int(max(steppers.last_nonzero(self.y, reach) + 1, self.lo))
         steppers.prepare_now(self.integ, self.y, self.work, self.lo, moving,
                              run.flush_subnormals)
         self.samples = np.zeros((self.clock.records(run.sample_every), N_FIELDS))
@@ -683,11 +686,13 @@ def _window_threshold(model: ChainModel, run: Run, u0, v0) -> float:
     """The displacement [m] beyond which a bead joins the front-following window:
     run.window_tolerance times the excitation's scale max |u0| + max |v0| / omega_max
     (a velocity v0 displaces a bead by about v0 / omega; a pulse of impulse J gives bead 0
-    about J / m_0); 0 (exact) without a window."""
+    about J / m_0); 0 (exact) without a window. u0 and v0 may stop after the last bead
+    displaced or moving (beyond it they are 0)."""
     if not run.window:
         return 0.0
     # max |x| as max(max x, -min x): no temporary array the length of the chain
-    scale = float(max(u0.max(), -u0.min()) + max(v0.max(), -v0.min()) / model.omega_max)
+    scale = float(max(u0.max(), -u0.min()) + max(v0.max(), -v0.min()) / model.omega_max
+                  if u0.size else 0.0)
     impulse = getattr(model.excitation, "impulse", 0.0)  # a force pulse: J / (m_0 omega)
     scale += impulse / (float(model.masses[0]) * model.omega_max)
     return run.window_tolerance * scale

@@ -69,16 +69,25 @@ def highest_frequency(max_stiffness: float, min_mass: float) -> float:
     return 2.0 * math.sqrt(max_stiffness / min_mass) if min_mass > 0 else math.inf
 
 
+def _values(values) -> np.ndarray:
+    """Per-bead values as float64: a contiguous array, or a broadcast one number (stride
+    0, as :meth:`Beads.uniform` makes them), kept as it is."""
+    if isinstance(values, np.ndarray) and values.dtype == np.float64 \
+            and values.ndim == 1 and values.strides == (0,):
+        return values
+    return np.ascontiguousarray(values, dtype=np.float64)
+
+
 @dataclass(frozen=True, eq=False)
 class Beads:
-    """Per-bead masses [kg] and radii [m], arrays of shape [n]."""
+    """Per-bead masses [kg] and radii [m], read-only arrays of shape [n] (those of
+    :meth:`uniform` broadcast from one number)."""
 
     masses: np.ndarray
     radii: np.ndarray
 
     def __post_init__(self):
-        masses = np.ascontiguousarray(self.masses, dtype=np.float64)
-        radii = np.ascontiguousarray(self.radii, dtype=np.float64)
+        masses, radii = _values(self.masses), _values(self.radii)
         if masses.ndim != 1 or masses.shape != radii.shape or masses.size < 2:
             raise ValueError("masses and radii must be arrays of one shape [n], n >= 2")
         masses.flags.writeable = False
@@ -89,7 +98,31 @@ class Beads:
     @classmethod
     def uniform(cls, n: int, radius: float, density: float) -> Beads:
         """n equal spheres of radius R [m] and density rho [kg/m^3]."""
-        return cls(np.full(n, sphere_mass(radius, density)), np.full(n, float(radius)))
+        mass, radius = float(sphere_mass(radius, density)), float(radius)
+        # one number each, whatever n, and what they hold known without a pass over
+        # them: a long chain's set-up costs what its passes do
+        beads = cls(np.broadcast_to(mass, (n,)), np.broadcast_to(radius, (n,)))
+        beads.__dict__.update(mass_range=(mass, mass), radius_range=(radius, radius),
+                              equal_beyond_first=True)
+        return beads
+
+    @functools.cached_property
+    def mass_range(self) -> tuple[float, float]:
+        """(lightest, heaviest) bead mass [kg]."""
+        return float(self.masses.min()), float(self.masses.max())
+
+    @functools.cached_property
+    def radius_range(self) -> tuple[float, float]:
+        """(smallest, largest) bead radius [m]."""
+        return float(self.radii.min()), float(self.radii.max())
+
+    @functools.cached_property
+    def equal_beyond_first(self) -> bool:
+        """Whether beads 1, 2, ... have one mass and every bead one radius (bead 0 may
+        differ in mass: a striker's)."""
+        m = self.masses
+        return bool(self.radius_range[0] == self.radius_range[1]
+                    and m[1:].min() == m[1:].max())
 
     @property
     def n(self) -> int:
@@ -100,10 +133,10 @@ class Beads:
         """x_i0 of beads touching in a row from x = 0 [m]: R_0, then + R_i + R_{i+1}
         ((2i+1) R for equal beads, computed as such to the bit)."""
         r = self.radii
-        if r.min() == r.max():
-            x = np.arange(self.n, dtype=np.float64)  # in place: one array of n, not four
-            x *= 2.0
-            x += 1.0
+        if self.radius_range[0] == self.radius_range[1]:
+            # 1, 3, 5, ... exactly (whole numbers below 2^53), times R in place: two
+            # passes over one array of n
+            x = np.arange(1.0, 2.0 * self.n, 2.0)
             x *= r[0]
             return x
         return np.concatenate(([0.0], np.cumsum(r[:-1] + r[1:]))) + r[0]
@@ -164,6 +197,19 @@ class Excitation:
         """
         raise NotImplementedError
 
+    def extent(self, beads: Beads) -> int | None:
+        """A bead from which :meth:`initial_state` leaves every bead at rest (u0 = v0 =
+        0), when the excitation knows it without a pass over the arrays.
+
+        Args:
+            beads: the beads as :meth:`beads` leaves them.
+
+        Returns:
+            That bead's index (one past the last bead set moving or displaced, or
+            beyond), or None: unknown.
+        """
+        return None
+
     def as_dict(self) -> dict:
         """The excitation as result files record it: its kind and parameters (SI units)."""
         raise NotImplementedError
@@ -181,6 +227,9 @@ class WallDisplacement(Excitation):
         u0 = np.zeros(beads.n)
         u0[0] = self.delta0
         return u0, np.zeros(beads.n)
+
+    def extent(self, beads):
+        return 1
 
     def as_dict(self):
         """{"kind": "wall", "delta0": the wall's displacement [m]}."""
@@ -210,6 +259,9 @@ class Striker(Excitation):
         v0[0] = self.velocity
         return np.zeros(beads.n), v0
 
+    def extent(self, beads):
+        return 1
+
     def as_dict(self):
         """{"kind": "striker", "velocity" [m/s], "mass" [kg]}."""
         return {"kind": self.kind, "velocity": self.velocity, "mass": self.mass}
@@ -234,6 +286,11 @@ class VelocityKick(Excitation):
         v0[list(self.beads_moved)] = self.velocity
         return np.zeros(beads.n), v0
 
+    def extent(self, beads):
+        if min(self.beads_moved, default=0) < 0:  # counted from the end: look
+            return None
+        return max(self.beads_moved, default=-1) + 1
+
     def as_dict(self):
         """{"kind": "velocity", "beads": the beads kicked, "velocity" [m/s]}."""
         return {"kind": self.kind, "beads": list(self.beads_moved), "velocity": self.velocity}
@@ -253,6 +310,9 @@ class ForcePulse(Excitation):
 
     def initial_state(self, beads):
         return np.zeros(beads.n), np.zeros(beads.n)
+
+    def extent(self, beads):
+        return 0
 
     @property
     def impulse(self) -> float:
@@ -373,7 +433,7 @@ class ChainModel:
         gamma times the stiffness matrix). 0 for elastic contacts."""
         if not self.dissipative:
             return 0.0
-        return (4.0 * self.damping / float(self.masses.min())
+        return (4.0 * self.damping / self.beads.mass_range[0]
                 + self.viscous * self.omega_max ** 2)
 
     def damping_at(self, delta, rate=0.0) -> np.ndarray:
@@ -426,10 +486,17 @@ class ChainModel:
             scale = self.contact_scale
         else:
             radii = self.beads.radii
-            scale = self.law.scale_between(radii[:-1], radii[1:])
-            if scale is None:
-                return None
-            scale = np.ascontiguousarray(scale, dtype=np.float64)
+            if self.beads.radius_range[0] == self.beads.radius_range[1]:
+                # equal beads: one factor for every contact (no pass over the chain)
+                scale = self.law.scale_between(radii[:1], radii[1:2])
+                if scale is None or scale[0] == 1.0:
+                    return None
+                scale = np.full(self.n - 1, float(scale[0]))
+            else:
+                scale = self.law.scale_between(radii[:-1], radii[1:])
+                if scale is None:
+                    return None
+                scale = np.ascontiguousarray(scale, dtype=np.float64)
         if np.all(scale == 1.0):
             return None
         scale.flags.writeable = False
@@ -625,11 +692,31 @@ class ChainModel:
         return self._initial_energy
 
     @functools.cached_property
+    def initial_extent(self) -> int:
+        """A bead from which every bead starts at rest in the static state: one past the
+        last displaced or moving at t = 0 (0: the chain at rest), or beyond when the
+        excitation says so without a pass (:meth:`Excitation.extent`). The set-up's passes
+        stop there: a long chain struck at one end costs what its first beads do."""
+        known = self.excitation.extent(self.beads)
+        if known is not None:
+            return min(known, self.n)
+        u0, v0 = self.initial_state()
+        last = -1
+        for x in (u0, v0):
+            nonzero = np.flatnonzero(x)
+            if nonzero.size:
+                last = max(last, int(nonzero[-1]))
+        return last + 1
+
+    @functools.cached_property
     def _initial_energy(self) -> float:
         # once per model: the stability limit, the window and the energy error's scale
         # all ask, and on a long chain each pass over it costs what a short run does
         u0, v0 = self.initial_state()
-        kinetic = 0.5 * float(np.sum(self.masses * v0 * v0))
+        end = self.initial_extent
+        v = v0[:end]
+        kinetic = 0.5 * float(np.sum(self.masses[:end] * v * v))
+        u0 = u0[:end + 1]  # the contacts from bead `end` on are at rest: no excess
         delta = u0[:-1] - u0[1:]
         moved = np.flatnonzero(delta)  # a contact at rest holds no excess energy
         if self.scales is not None:
@@ -701,7 +788,7 @@ class ChainModel:
             wall_stiffness = wall.max_stiffness if math.isfinite(wall.max_stiffness) else \
                 wall.stiffness_bound(low, high)
             stiffness = max(stiffness, 0.5 * (stiffness + wall_stiffness))
-        return highest_frequency(stiffness, float(self.masses.min()))
+        return highest_frequency(stiffness, self.beads.mass_range[0])
 
     def _omega_max_per_contact(self) -> float:
         law = self.law
@@ -742,20 +829,28 @@ class ChainModel:
         return long_wave_speed(float(self.beads.radii[0]), k, float(self.masses[1]))
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """(u0 [m], v0 [m/s]) at t = 0; a held left bead has v0 = 0."""
+        """(u0 [m], v0 [m/s]) at t = 0, read-only (made once); a held left bead has
+        v0 = 0."""
+        return self._initial_arrays
+
+    @functools.cached_property
+    def _initial_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         u0, v0 = self.excitation.initial_state(self.beads)
         if self.left.held:
             v0[0] = 0.0
+        u0.flags.writeable = False
+        v0.flags.writeable = False
         return u0, v0
 
     def describe(self) -> dict:
         """The model as plain data (the arrays' sizes only), for results and messages."""
         out = {"n": self.n, "law": self.law.describe(), "left": self.left.kind,
                "right": self.right.kind, "excitation": self.excitation.as_dict()}
-        m, r = self.masses, self.beads.radii
-        if not (np.all(m[1:] == m[1]) and np.all(r == r[0])):
-            out["beads"] = {"mass_min": float(m.min()), "mass_max": float(m.max()),
-                            "radius_min": float(r.min()), "radius_max": float(r.max())}
+        beads = self.beads
+        if not beads.equal_beyond_first:
+            (m_min, m_max), (r_min, r_max) = beads.mass_range, beads.radius_range
+            out["beads"] = {"mass_min": m_min, "mass_max": m_max,
+                            "radius_min": r_min, "radius_max": r_max}
         if self.scales is not None:
             out["contact_scale"] = {"min": float(self.scales.min()),
                                     "max": float(self.scales.max())}

@@ -83,9 +83,10 @@ def extend_active(y, active, threshold=0.0, margin=1):
 
 
 @njit(cache=True)
-def last_nonzero(y):
-    """Index of the last bead with a nonzero entry in any row of y, -1 if none."""
-    for i in range(y.shape[1] - 1, -1, -1):
+def last_nonzero(y, hi):
+    """Index of the last bead below ``hi`` with a nonzero entry in any row of y, -1 if
+    none."""
+    for i in range(min(hi, y.shape[1]) - 1, -1, -1):
         for r in range(y.shape[0]):
             if y[r, i] != 0.0:
                 return i

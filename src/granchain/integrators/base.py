@@ -174,12 +174,29 @@ class Integrator:
         """
         raise NotImplementedError
 
-    def initial_state(self, law, u0, v0, inv_mass, lo: int, dt: float) -> np.ndarray:
+    def initial_reach(self, law, extent: int, n: int, lo: int) -> int:
+        """The bead from which every row of :meth:`initial_state` is zero.
+
+        Args:
+            law: the :class:`~granchain.model.ChainModel` (a contact law also serves).
+            extent: one past the last bead displaced or moving at t = 0 (0: none).
+            n: the number of beads.
+            lo: the first bead that moves (1: bead 0 held).
+
+        Returns:
+            The extent and the few beads the rows' couplings reach beyond it.
+        """
+        if any(getattr(law, "drive_derivatives", lambda: (0.0,))()):
+            extent = max(extent, 1)  # a force drives bead 0 from t = 0
+        return min(n, extent + COUPLINGS_REACHED) if extent else min(n, lo)
+
+    def initial_state(self, law, u0, v0, inv_mass, lo: int, dt: float,
+                      extent: int | None = None) -> np.ndarray:
         """The integrator's state rows at t = 0 for the whole chain.
 
         Computed over the beads that move and those the rows' few couplings reach from
-        them (the rest is zero), so that a long chain at rest but for a shock costs
-        nothing here; the same bits as over the whole chain.
+        them (:meth:`initial_reach`; the rest is zero), so that a long chain at rest but
+        for a shock costs nothing here; the same bits as over the whole chain.
 
         Args:
             law: the :class:`~granchain.model.ChainModel` (a contact law also serves).
@@ -188,15 +205,17 @@ class Integrator:
             inv_mass: their inverse masses [1/kg].
             lo: the first bead that moves (1: bead 0 held).
             dt: the time step [s].
+            extent: one past the last bead displaced or moving, when known (None: found
+                here, a pass over the chain).
 
         Returns:
             The rows [STATE_ROWS, n].
         """
         n = u0.size
-        moving = np.flatnonzero((u0 != 0.0) | (v0 != 0.0))
-        if any(getattr(law, "drive_derivatives", lambda: (0.0,))()):
-            moving = np.union1d(moving, [0])  # a force drives bead 0 from t = 0
-        m = min(n, int(moving[-1]) + 1 + COUPLINGS_REACHED) if moving.size else min(n, lo)
+        if extent is None:
+            moving = np.flatnonzero((u0 != 0.0) | (v0 != 0.0))
+            extent = int(moving[-1]) + 1 if moving.size else 0
+        m = self.initial_reach(law, extent, n, lo)
         y = np.zeros((self.kernel.STATE_ROWS, n))
         a0 = np.zeros(m)
         accelerations_rated(law.kernel_law(), u0[:m], v0[:m], inv_mass[:m], a0, lo, m)
