@@ -297,15 +297,12 @@ def state_of(sim) -> dict[str, np.ndarray]:
             "bead_steps": int(sim.bead_steps), "run_s": sim.run_s,
             "compile_s": sim.compile_s, "out": getattr(sim, "out", None),
             "beads_sha256": beads_digest(sim.model.beads)}
-    n = sim.chain.n
     log = sim.event_log()
     arrays = {
         "meta": np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
         "y": sim.y, "work": sim.work, "obs": sim.obs,
         "samples": sim.samples[:sim.n_samples],
-        "snap_t": np.array(sim.snap_t, dtype=np.float64),
-        "snap_u": np.array(sim.snap_u, dtype=np.float64).reshape(-1, n),
-        "snap_v": np.array(sim.snap_v, dtype=np.float64).reshape(-1, n),
+        **dict(zip(("snap_t", "snap_u", "snap_v"), sim.snapshots.arrays(), strict=True)),
         "contact_t": np.array(sim.contact_t, dtype=np.float64),
         "contacts": np.array(sim.contacts, dtype=np.int8).reshape(-1, sim.n_contacts),
         # a user's initial state (empty for the displaced wall): part of the model
@@ -360,9 +357,7 @@ def restore(sim, meta: dict, arrays: dict[str, np.ndarray]) -> None:
     sim.n_samples, sim.bead_steps = meta["n_samples"], meta["bead_steps"]
     sim.run_s, sim.compile_s = float(meta["run_s"]), float(meta["compile_s"])
     sim.state, sim.message = "interrupted", "resumed"
-    sim.snap_t = list(arrays["snap_t"])
-    sim.snap_u = list(arrays["snap_u"])
-    sim.snap_v = list(arrays["snap_v"])
+    sim.snapshots.restore(arrays["snap_t"], arrays["snap_u"], arrays["snap_v"])
     sim.contact_t = list(arrays["contact_t"])
     sim.contacts = list(arrays["contacts"])
     sim.out = meta["out"]

@@ -185,6 +185,37 @@ def check_resources(chain: Chain, run: Run, out_dir: Path | None = None) -> dict
     return need
 
 
+class Snapshots:
+    """A run's snapshots: their times [s], and the displacements [m] and velocities [m/s]
+    of every bead, in two blocks allocated zero for all the run will take. A snapshot
+    writes only the beads that may have moved (the rest hold u = v = 0 exactly): the
+    pages it leaves untouched cost nothing, and the snapshots of a long chain struck at
+    one end cost what its disturbance does."""
+
+    def __init__(self, capacity: int, n: int):
+        self.times: list[float] = []
+        self._u = np.zeros((capacity, n))
+        self._v = np.zeros((capacity, n))
+
+    def add(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """A snapshot at t [s]: its rows of u and v, zero, to be filled."""
+        i = len(self.times)
+        self.times.append(t)
+        return self._u[i], self._v[i]
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t [snapshot], u [snapshot, bead], v [snapshot, bead]) so far (views of the
+        blocks: later snapshots go to rows beyond them)."""
+        k = len(self.times)
+        return np.array(self.times, dtype=np.float64), self._u[:k], self._v[:k]
+
+    def restore(self, times, u, v):
+        """Take the snapshots a checkpoint kept (rows in the order of their times)."""
+        self.times = [float(t) for t in times]
+        self._u[:len(self.times)] = u
+        self._v[:len(self.times)] = v
+
+
 class Simulation:
     """One run in progress: the integrator's state and everything recorded so far.
 
@@ -233,7 +264,6 @@ class Simulation:
             self._initial_totals(u0, v0), self._initial_per_contact(u0, v0))
         self.step_no, self.n_samples, self.bead_steps = 0, 1, 0
         self.state, self.message = "running", "running"
-        self.snap_t, self.snap_u, self.snap_v = [], [], []
         self.contact_t, self.contacts = [], []
         self.run_s, self.compile_s = 0.0, 0.0
         self.run_id = uuid.uuid4().hex  # names this run in its checkpoints and result
@@ -337,6 +367,8 @@ class Simulation:
         self.stride = self.clock.step_at(run.sample_every)
         self.n_contacts = min(run.contacts_first, model.n - 1)
         self.sensors = np.array(run.sensors, dtype=np.int64)
+        self.snapshots = Snapshots(len(set(self.clock.steps_at(run.snapshot_times))),
+                                   model.n)
 
     def _setup_schedule(self):
         run, dt = self.run, self.run.dt
@@ -396,19 +428,25 @@ class Simulation:
         y, nc, t = self.y, self.n_contacts, self.clock.time_of(step_no)
         if step_no not in self.snap_set and step_no not in self.contact_set:
             return
-        u = steppers.positions_now(self.integ, y, self.work)
+        # beads beyond two reaches of the disturbance never moved: u = v = 0 exactly
+        # (as the kernel's velocities assume)
+        n = self.chain.n
+        hi = min(n, self.active + 2 * self.spec.kernel.REACH + 2)
         if step_no in self.snap_set:
-            self.snap_u.append(u)
-            self.snap_v.append(self._velocities())
-            self.snap_t.append(t)
+            u, v = self.snapshots.add(t)
+            u[:hi] = steppers.positions_now(self.integ, y, self.work, hi)
+            self._velocities(v)
         if step_no in self.contact_set:
+            u = np.zeros(max(hi, nc + 1))
+            u[:hi] = steppers.positions_now(self.integ, y, self.work, hi)
             self.contacts.append((u[:nc] - u[1:nc + 1] > 0).astype(np.int8))
             self.contact_t.append(t)
 
-    def _velocities(self):
+    def _velocities(self, out=None):
         """The velocities of every bead [m/s] (valid after a kept step: an observed one
-        or the end of a segment)."""
-        out = np.zeros(self.chain.n)
+        or the end of a segment), into ``out`` if given, which must hold zeros (the
+        beads at rest are left as they are)."""
+        out = np.zeros(self.chain.n) if out is None else out
         self._segment(self.step_no, 0, self.samples, self.n_samples, self.probes,
                       velocities=out)
         return out
@@ -524,8 +562,7 @@ class Simulation:
         log = self.event_log()
         if log is not None:
             diagnostics["contact_switches"] = self.spec.switch_count(self.work)
-        snaps = (np.array(self.snap_t), np.array(self.snap_u).reshape(-1, n),
-                 np.array(self.snap_v).reshape(-1, n))
+        snaps = self.snapshots.arrays()
         contact_map = None
         if run.record_contacts:
             contact_map = (np.array(self.contact_t),

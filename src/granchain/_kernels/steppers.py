@@ -103,9 +103,10 @@ def prepare_now(integrator, y, work, lo, hi, flush):
 
 
 @njit(cache=True)
-def positions_now(integrator, y, work):
-    """A copy of the displacements of every bead [m] (for snapshots and contact maps)."""
-    return positions(integrator, y, work).copy()
+def positions_now(integrator, y, work, hi):
+    """A copy of the displacements [m] of beads 0 .. hi-1 (for snapshots and contact
+    maps)."""
+    return positions(integrator, y, work)[:hi].copy()
 
 
 class Blocks(NamedTuple):
@@ -189,7 +190,9 @@ def run_segment(problem, state, step0, n_steps, active, n_samples, observe_first
         observe_first: observe the state at step0 before stepping (the observation at
             t = 0).
         velocities_out: an array of n, or of 0 (none): filled with every bead's velocity
-            [m/s] at the end, as :func:`velocities_now` gives them (snapshots). The
+            [m/s] at the end, as :func:`velocities_now` gives them (snapshots), except
+            the beads :func:`velocities_now` finds at rest, which keep what they hold
+            (pass zeros: a snapshot then writes only its disturbance). The
             driver takes this and ``observe_first`` from here, so that a run compiles
             this one kernel (and not one per extra entry point).
 
@@ -277,8 +280,6 @@ def _velocities_into(integrator, law, y, work, inv_mass, lo, v_scale, active, t,
     vel, scale = velocity(integrator, at_time(law, t), y, work, inv_mass, lo, hi, v_scale)
     for i in range(hi):
         out[i] = vel[i] * scale
-    for i in range(hi, n):
-        out[i] = 0.0
 
 
 def add_work(integrator, law, y, work, t, dt, probes):
@@ -391,7 +392,7 @@ def velocities_now(integrator, law, y, work, inv_mass, lo, v_scale, flush, activ
     computed: the steps never touched those further on, which are at rest (v = 0
     exactly), and a long chain's snapshot then costs what its disturbance does."""
     old = enter_flush_to_zero(flush)
-    out = np.zeros(y.shape[1])
+    out = np.zeros(y.shape[1])  # the beads at rest keep these zeros
     _velocities_into(integrator, law, y, work, inv_mass, lo, v_scale, active, t, out)
     leave_flush_to_zero(old)
     return out
