@@ -1,6 +1,10 @@
 """Cost against chain length at fixed simulated time, and against simulated time.
 
 Run: python benchmarks/scaling.py [--t-end 1.4e-2] [--integrator gear5] [--repeat 3]
+                                  [--snapshots]
+
+``--snapshots`` takes the run's default snapshots (each one holds u and v of every bead)
+instead of none.
 
 The chain lengths are run in turn (N = 1500, 1e4, 1e5, 1e6, then again), and the median
 of --repeat whole-call times (set-up and result included) is printed with the kernel's
@@ -22,10 +26,10 @@ from _figures import figure
 import granchain as gc
 
 
-def timed(n, t_end, integrator, window=True):
+def timed(n, t_end, integrator, window=True, snapshots=False):
     t0 = time.perf_counter()
-    res = gc.simulate(gc.Chain(n=n), t_end=t_end, integrator=integrator, snapshots=[],
-                      window=window, sample_every=1e-6)
+    res = gc.simulate(gc.Chain(n=n), t_end=t_end, integrator=integrator, window=window,
+                      sample_every=1e-6, **({} if snapshots else {"snapshots": []}))
     return time.perf_counter() - t0, res
 
 
@@ -34,18 +38,21 @@ def main():
     ap.add_argument("--t-end", type=float, default=1.4e-2)
     ap.add_argument("--integrator", default="gear5")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--snapshots", action="store_true",
+                    help="the run's default snapshots instead of none")
     args = ap.parse_args()
     ap_repeat = args.repeat
     timed(100, 1e-5, args.integrator)  # compile
+    snaps = "default snapshots" if args.snapshots else "no snapshots"
     print(f"cost against N at t_end = {args.t_end:g} s ({args.integrator}, window on, "
-          f"median of {ap_repeat}, run in turn)")
+          f"{snaps}, median of {ap_repeat}, run in turn)")
     sizes = (1500, 10_000, 100_000, 1_000_000)
     walls = {n: [] for n in sizes}
     kernel = {n: [] for n in sizes}
     last = {}
     for _ in range(ap_repeat):
         for n in sizes:
-            wall, res = timed(n, args.t_end, args.integrator)
+            wall, res = timed(n, args.t_end, args.integrator, snapshots=args.snapshots)
             walls[n].append(wall)
             kernel[n].append(res.diagnostics["run_s"])
             last[n] = res
@@ -59,8 +66,9 @@ def main():
               f"{k / base_k:5.3f}x)  front at bead {int(res.data.front_index[-1])}, "
               f"precursor (1e-6 A) at {reach}, {res.diagnostics['bead_steps']:.4g} bead-steps")
         if n != 1500:
-            figure(f"N = {n:g} / N = 1500 at t_end = {args.t_end:g} s, wall", wall / base, "x",
-                   "the window: ~1")
+            figure(f"N = {n:g} / N = 1500 at t_end = {args.t_end:g} s, wall"
+                   + (", default snapshots" if args.snapshots else ""),
+                   wall / base, "x", "the window: ~1")
     print(f"cost against simulated time at N = 1e6 ({args.integrator}, window on)")
     for t_end in (1e-3, 3e-3, 1e-2):
         wall, res = timed(1_000_000, t_end, args.integrator)
