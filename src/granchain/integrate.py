@@ -198,7 +198,14 @@ class Snapshots:
         self._v = np.zeros((capacity, n))
 
     def add(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """A snapshot at t [s]: its rows of u and v, zero, to be filled."""
+        """Take a snapshot.
+
+        Args:
+            t: its time [s].
+
+        Returns:
+            Its rows of u [m] and v [m/s], zero, to be filled.
+        """
         i = len(self.times)
         self.times.append(t)
         return self._u[i], self._v[i]
@@ -210,7 +217,13 @@ class Snapshots:
         return np.array(self.times, dtype=np.float64), self._u[:k], self._v[:k]
 
     def restore(self, times, u, v):
-        """Take the snapshots a checkpoint kept (rows in the order of their times)."""
+        """Take the snapshots a checkpoint kept.
+
+        Args:
+            times: their times [s], in order.
+            u: their displacements [m], a row of every bead per time.
+            v: their velocities [m/s], likewise.
+        """
         self.times = [float(t) for t in times]
         self._u[:len(self.times)] = u
         self._v[:len(self.times)] = v
