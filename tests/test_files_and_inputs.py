@@ -154,17 +154,17 @@ def test_only_temporaries_of_dead_granchain_processes_are_removed(tmp_path):
 
 SAVE_HOOK = """
 import os, signal, sys
-import xarray as xr
 from pathlib import Path
-real = xr.Dataset.to_netcdf
-def to_netcdf(self, path, *args, **kwargs):
-    real(self, path, *args, **kwargs)
+import granchain.result
+real = granchain.result._write_netcdf
+def write_netcdf(data, path, encoding):
+    real(data, path, encoding)
     if Path(path).name.startswith(".r.nc."):  # the result's temporary, written
         os.kill(os.getpid(), signal.{sig})
         if signal.{sig} == signal.SIGKILL:
             time.sleep(60)
 import time
-xr.Dataset.to_netcdf = to_netcdf
+granchain.result._write_netcdf = write_netcdf
 from granchain.cli import main
 sys.argv = ["granchain"] + sys.argv[1:]
 main()

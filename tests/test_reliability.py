@@ -268,18 +268,18 @@ def test_invalid_input_always_gives_one_clean_line_and_exit_2(bad, as_file):
 def test_a_full_disk_gives_a_clear_error_and_keeps_the_previous_file(tmp_path, monkeypatch):
     import errno
 
-    import xarray as xr
+    import granchain.result
 
     out = tmp_path / "x.nc"
     gc.simulate(gc.Chain(n=20), t_end=1e-5).save(out)
     before = out.read_bytes()
 
-    def no_space(self, path, *args, **kwargs):
+    def no_space(data, path, encoding):
         with open(path, "wb") as fh:
             fh.write(b"partial")
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(xr.Dataset, "to_netcdf", no_space)
+    monkeypatch.setattr(granchain.result, "_write_netcdf", no_space)
     result = runner.invoke(app, ["run", "--set", "chain.n=20", "--set", "run.t_end=1e-5",
                                  "--out", str(out), "--force", "-q"])
     assert result.exit_code == 2

@@ -503,8 +503,23 @@ def atomic_write_dataset(data: xr.Dataset, path: Path, *, replace: bool = True) 
     """
     encoding = {name: {"compression": "gzip", "compression_opts": 4}
                 for name in data.data_vars if data[name].size > 1024}
-    atomic_write(path, lambda tmp: data.to_netcdf(tmp, engine=ENGINE, encoding=encoding),
-                 replace=replace)
+    atomic_write(path, lambda tmp: _write_netcdf(data, tmp, encoding), replace=replace)
+
+
+def _write_netcdf(data: xr.Dataset, path, encoding: dict) -> None:
+    # Dataset.to_netcdf with the lock given: without one, xarray asks dask which
+    # scheduler runs (importing dask.distributed, 0.3-0.4 s here, whenever dask is
+    # installed) to pick a lock for the file. Each file here is written by one task; the
+    # in-process HDF5 lock keeps the threads of one process (a dask worker's) from
+    # entering HDF5 together, the one lock that is needed.
+    from xarray.backends import H5NetCDFStore
+    from xarray.backends.locks import HDF5_LOCK
+
+    store = H5NetCDFStore.open(os.fspath(path), mode="w", lock=HDF5_LOCK)
+    try:
+        data.dump_to_store(store, encoding=encoding)
+    finally:
+        store.close()
 
 
 def stored_run_id(path: str | os.PathLike) -> str | None:
