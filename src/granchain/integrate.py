@@ -445,13 +445,15 @@ class Simulation:
         # (as the kernel's velocities assume)
         n = self.chain.n
         hi = min(n, self.active + 2 * self.spec.kernel.REACH + 2)
+        u = None
         if step_no in self.snap_set:
             u, v = self.snapshots.add(t)
             u[:hi] = steppers.positions_now(self.integ, y, self.work, hi)
             self._velocities(v)
         if step_no in self.contact_set:
-            u = np.zeros(max(hi, nc + 1))
-            u[:hi] = steppers.positions_now(self.integ, y, self.work, hi)
+            if u is None:  # (a snapshot at this step has them already)
+                u = np.zeros(max(hi, nc + 1))
+                u[:hi] = steppers.positions_now(self.integ, y, self.work, hi)
             self.contacts.append((u[:nc] - u[1:nc + 1] > 0).astype(np.int8))
             self.contact_t.append(t)
 
