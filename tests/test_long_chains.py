@@ -30,8 +30,8 @@ HERTZ = {"law": "hertz", "young": 2.0e11, "poisson": 0.30}
 
 
 def scanned_extent(u0, v0) -> int:
-    moving = np.flatnonzero((u0 != 0.0) | (v0 != 0.0))
-    return int(moving[-1]) + 1 if moving.size else 0
+    moving = [i for i in range(u0.size) if u0[i] != 0.0 or v0[i] != 0.0]
+    return moving[-1] + 1 if moving else 0
 
 
 @pytest.mark.parametrize("excitation", [

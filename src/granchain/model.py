@@ -69,6 +69,20 @@ def highest_frequency(max_stiffness: float, min_mass: float) -> float:
     return 2.0 * math.sqrt(max_stiffness / min_mass) if min_mass > 0 else math.inf
 
 
+def state_extent(u0, v0) -> int:
+    """One past the last bead displaced or moving in a state (0: all at rest).
+
+    Args:
+        u0: the displacements of every bead [m].
+        v0: their velocities [m/s].
+
+    Returns:
+        The bead from which u0 = v0 = 0 (one pass over the arrays).
+    """
+    moving = np.flatnonzero((np.asarray(u0) != 0.0) | (np.asarray(v0) != 0.0))
+    return int(moving[-1]) + 1 if moving.size else 0
+
+
 def _values(values) -> np.ndarray:
     """Per-bead values as float64: a contiguous array, or a broadcast one number (stride
     0, as :meth:`Beads.uniform` makes them), kept as it is."""
@@ -700,13 +714,7 @@ class ChainModel:
         known = self.excitation.extent(self.beads)
         if known is not None:
             return min(known, self.n)
-        u0, v0 = self.initial_state()
-        last = -1
-        for x in (u0, v0):
-            nonzero = np.flatnonzero(x)
-            if nonzero.size:
-                last = max(last, int(nonzero[-1]))
-        return last + 1
+        return state_extent(*self.initial_state())
 
     @functools.cached_property
     def _initial_energy(self) -> float:

@@ -9,6 +9,7 @@ from typing import ClassVar
 import numpy as np
 
 from .._kernels.forces import accelerations_rated
+from ..model import state_extent
 
 # Beads kept beyond the last moving one when the initial state is built: u'' and u'''
 # reach one bead further, u'''' and u''''' two, and the cut's last contact must be at
@@ -213,8 +214,7 @@ class Integrator:
         """
         n = u0.size
         if extent is None:
-            moving = np.flatnonzero((u0 != 0.0) | (v0 != 0.0))
-            extent = int(moving[-1]) + 1 if moving.size else 0
+            extent = state_extent(u0, v0)
         m = self.initial_reach(law, extent, n, lo)
         y = np.zeros((self.kernel.STATE_ROWS, n))
         a0 = np.zeros(m)
