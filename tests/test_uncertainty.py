@@ -8,6 +8,7 @@ from granchain.analysis.uncertainty import (
     Uncertain,
     block_bootstrap_slope,
     integrated_autocorrelation_time,
+    resampled_slopes,
     systematic,
 )
 
@@ -45,6 +46,31 @@ def test_the_block_bootstrap_matches_the_true_scatter_of_a_correlated_slope():
     truth = np.std(slopes, ddof=1)
     assert np.mean(ols) < 0.4 * truth  # why a least-squares error is no uncertainty
     assert 0.6 < np.mean(boot) / truth < 1.4, (np.mean(boot), truth)
+
+
+def explicit_resampled_slopes(x, y, starts, block):
+    # every resample written out point by point, then fitted: the prefix sums' oracle
+    n = x.size
+    idx = (starts[:, :, None] + np.arange(block)).reshape(starts.shape[0], -1)[:, :n]
+    return np.array([linregress(x[i], y[i]).slope for i in idx])
+
+
+def test_resampled_slopes_from_prefix_sums_equal_the_resamples_fitted_one_by_one():
+    rng = np.random.default_rng(3)
+    for n, block in ((1000, 37), (1000, 40), (257, 1), (64, 16), (5, 4)):
+        x = np.log(np.linspace(1.0, 30.0, n)) - 7.0  # like log t: far from zero
+        y = -0.17 * x + 0.05 * ar1(rng, n, 0.9)
+        starts = rng.integers(0, n - block + 1, size=(50, -(-n // block)))
+        fast = resampled_slopes(x, y, starts, block)
+        slow = explicit_resampled_slopes(x, y, starts, block)
+        assert fast.shape == slow.shape
+        np.testing.assert_allclose(fast, slow, rtol=1e-10, atol=0)
+
+
+def test_a_resample_of_one_repeated_point_is_left_out():
+    x, y = np.arange(4.0), np.array([0.0, 1.0, 0.0, 1.0])
+    starts = np.array([[2, 2, 2, 2], [0, 1, 2, 3]])
+    np.testing.assert_allclose(resampled_slopes(x, y, starts, 1), [0.2])
 
 
 def test_sys_covers_every_listed_choice():

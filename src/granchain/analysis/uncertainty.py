@@ -77,13 +77,40 @@ def block_bootstrap_slope(x, y, *, n_boot: int = 1000, block: int | None = None,
     rng = np.random.default_rng(seed)
     n_blocks = -(-n // block)
     starts = rng.integers(0, n - block + 1, size=(n_boot, n_blocks))
-    idx = (starts[:, :, None] + np.arange(block)).reshape(n_boot, -1)[:, :n]
-    xs, ys = x[idx], y[idx]
-    xm, ym = xs.mean(axis=1, keepdims=True), ys.mean(axis=1, keepdims=True)
-    sxx = ((xs - xm) ** 2).sum(axis=1)
-    ok = sxx > 0
-    slopes = ((xs - xm) * (ys - ym)).sum(axis=1)[ok] / sxx[ok]
-    return float(np.std(slopes, ddof=1)), block
+    return float(np.std(resampled_slopes(x, y, starts, block), ddof=1)), block
+
+
+def resampled_slopes(x, y, starts, block: int):
+    """The least-squares slope of each moving-block resample, from prefix sums.
+
+    Resample r joins the blocks of ``block`` points that begin at ``starts[r]``, the
+    last one cut so that every resample has ``x.size`` points. Its sums of 1, x, y, x^2
+    and x y are differences of cumulative sums, so a resample costs its number of
+    blocks, not of points; x and y are centred first, which keeps those differences
+    free of cancellation.
+
+    Args:
+        x: the abscissae.
+        y: the ordinates.
+        starts: each resample's block starts, shape (resamples, blocks).
+        block: the block length [points].
+
+    Returns:
+        The slopes of the resamples whose x are not all equal.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    n = x.size
+    xc, yc = x - x.mean(), y - y.mean()
+    zero = np.zeros(1)
+    sums = [np.concatenate([zero, np.cumsum(f)]) for f in (xc, yc, xc * xc, xc * yc)]
+    lengths = np.full(starts.shape[1], block)
+    lengths[-1] = n - block * (starts.shape[1] - 1)
+    ends = starts + lengths
+    sx, sy, sxx, sxy = ((c[ends] - c[starts]).sum(axis=1) for c in sums)
+    vxx = sxx - sx * sx / n
+    ok = vxx > 1e-12 * float(np.dot(xc, xc))
+    return (sxy[ok] - sx[ok] * sy[ok] / n) / vxx[ok]
 
 
 @dataclass(frozen=True)
