@@ -55,12 +55,11 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
         The summary (what ``summary.json`` holds).
     """
     from .. import figures
-    from .._pool import check_workers
-    from ..errors import ConfigError
+    from .._pool import check_workers, process_pool
     from ..figures.common import save, style
     from ..files import atomic_write
     from . import report, summary
-    from .execute import execute
+    from .execute import execute, load_runs
 
     check_workers(workers)
     out = Path(out)
@@ -69,29 +68,18 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
     plan: Plan = quick_plan() if quick else paper_plan()
     log(f"granchain reproduce: {len(plan.runs)} simulations "
         f"({'quick' if quick else 'full size'}) into {out}/")
-    ran = execute(plan.runs, out / "data", workers=workers, log=log, force=force)
-    log("robustness sweep (Dask)")
-    from ..sweep import open_sweep, run_sweep
-    from .plan import robustness_sweep
-
-    store = out / "data" / "robustness.zarr"
-    spec = robustness_sweep(plan)
-    replace = force or _earlier_plans_store(store, spec)
-    if replace and not force:
-        log("  the robustness sweep in this folder is an earlier plan's: run again")
-    try:
-        run_sweep(spec, store, workers=workers, resume=store.exists() and not replace,
-                  force=replace, progress=False, log=lambda m: log(f"  {m}"))
-    except ConfigError:  # a store of another sweep or of an older granchain
-        if not force:
-            raise
-        run_sweep(spec, store, workers=workers, force=True, progress=False,
-                  log=lambda m: log(f"  {m}"))
-    robustness = open_sweep(store)
-    lyapunov = None
-    if plan.event_dts:
-        log("Lyapunov exponent behind the front (events integrator)")
-        lyapunov = lyapunov_of(plan, out / "data" / "lyapunov.json")
+    reused = execute(plan.runs, out / "data", workers=workers, log=log, force=force)
+    with process_pool(1) as beside:
+        # the Lyapunov estimate runs in a process of its own while this one reads the
+        # runs and the sweep starts (its longest point leaves one worker idle anyway)
+        lyapunov = None
+        if plan.event_dts:
+            log("Lyapunov exponent behind the front (events integrator), beside the sweep")
+            lyapunov = beside.submit(lyapunov_of, plan, out / "data" / "lyapunov.json")
+        ran = load_runs(plan.runs, out / "data")
+        robustness = _robustness(plan, out, workers, force, log)
+        if lyapunov is not None:
+            lyapunov = lyapunov.result()
     t_sim = time.perf_counter() - t0
     log("analysis")
     s, notes = summary.compute(plan, ran["results"], robustness, lyapunov)
@@ -108,13 +96,38 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
         log(f"  {module.NAME}")
     total = time.perf_counter() - t0
     timing = {"total_s": total, "simulations_s": t_sim, "analysis_s": total - t_sim,
-              "workers": workers, "runs_s": ran["timings"], "reused": ran["reused"]}
+              "workers": workers, "runs_s": ran["timings"], "reused": reused}
     s["timing"] = timing
     text = json.dumps(s, indent=1, default=float)
     atomic_write(out / "summary.json", lambda tmp: Path(tmp).write_text(text))
     report.write(out, s, notes, made, timing)
     log(f"wrote {out / 'report.html'} and {out / 'summary.json'} ({total:.1f} s)")
     return s
+
+
+def _robustness(plan: Plan, out: Path, workers: int, force: bool, log):
+    """The robustness sweep (:func:`~granchain.reproduce.plan.robustness_sweep`), run on
+    Dask into ``out/data/robustness.zarr`` (resumed there when it is this plan's), and
+    opened."""
+    from ..errors import ConfigError
+    from ..sweep import open_sweep, run_sweep
+    from .plan import robustness_sweep
+
+    log("robustness sweep (Dask)")
+    store = out / "data" / "robustness.zarr"
+    spec = robustness_sweep(plan)
+    replace = force or _earlier_plans_store(store, spec)
+    if replace and not force:
+        log("  the robustness sweep in this folder is an earlier plan's: run again")
+    try:
+        run_sweep(spec, store, workers=workers, resume=store.exists() and not replace,
+                  force=replace, progress=False, log=lambda m: log(f"  {m}"))
+    except ConfigError:  # a store of another sweep or of an older granchain
+        if not force:
+            raise
+        run_sweep(spec, store, workers=workers, force=True, progress=False,
+                  log=lambda m: log(f"  {m}"))
+    return open_sweep(store)
 
 
 def lyapunov_of(plan: Plan, path: Path):

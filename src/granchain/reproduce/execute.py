@@ -103,10 +103,8 @@ def each_kernel_first(todo: list[RunSpec]) -> list[RunSpec]:
 
 
 def execute(runs: list[RunSpec], data_dir: Path, workers: int = 2, log=print,
-            force: bool = False) -> dict:
-    """Run every spec not already done; return {name: Result}, every run's compute
-    time [s] (from its result file, so that a reused run keeps its own) and the names of
-    the reused runs.
+            force: bool = False) -> list[str]:
+    """Run every spec not already done, each into ``data_dir/NAME.nc``.
 
     Args:
         runs: the run specs of the plan.
@@ -116,14 +114,12 @@ def execute(runs: list[RunSpec], data_dir: Path, workers: int = 2, log=print,
         force: whether a file that is no granchain result may be replaced.
 
     Returns:
-        A dict of ``results`` (``{name: Result}``), ``timings`` (each run's compute
-        time [s]) and ``reused`` (the names of the reused runs).
+        The names of the runs reused (already done), sorted.
     """
     data_dir.mkdir(parents=True, exist_ok=True)
     paths = {s.name: data_dir / f"{s.name}.nc" for s in runs}
     todo = [s for s in runs if not _is_done(s, paths[s.name], force)]
     todo = each_kernel_first(sorted(todo, key=cost, reverse=True))
-    timings: dict[str, float] = {}
     skipped = len(runs) - len(todo)
     if skipped:
         log(f"  {skipped} runs already done in {data_dir}, reused")
@@ -136,11 +132,23 @@ def execute(runs: list[RunSpec], data_dir: Path, workers: int = 2, log=print,
             for fut in as_completed(futures):
                 name, seconds = fut.result()
                 done += 1
-                timings[name] = seconds
                 log(f"  [{done}/{len(todo)}] {name} ({seconds:.1f} s)")
-    results: dict[str, Result] = {s.name: load(paths[s.name]) for s in runs}
-    # every run's own compute time, from its file: a reused run keeps the time it took
+    ran = {s.name for s in todo}
+    return sorted(s.name for s in runs if s.name not in ran)
+
+
+def load_runs(runs: list[RunSpec], data_dir: Path) -> dict:
+    """Every run's result from ``data_dir``, and its compute time.
+
+    Args:
+        runs: the run specs of the plan.
+        data_dir: where :func:`execute` wrote them.
+
+    Returns:
+        A dict of ``results`` (``{name: Result}``) and ``timings`` (each run's compute
+        time [s], from its file: a reused run keeps the time it took).
+    """
+    results: dict[str, Result] = {s.name: load(data_dir / f"{s.name}.nc") for s in runs}
     runs_s = {name: float(res.diagnostics.get("wall_time_s", float("nan")))
               for name, res in results.items()}
-    reused = sorted(s.name for s in runs if s.name not in timings)
-    return {"results": results, "timings": runs_s, "reused": reused}
+    return {"results": results, "timings": runs_s}
