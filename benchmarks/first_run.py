@@ -3,12 +3,13 @@ with an empty kernel cache, with a warm one, and from a second copy of the packa
 second clone or environment of the same version) that shares the per-user cache.
 
 Each case runs in a fresh process with XDG_CACHE_HOME pointing at a temporary folder, so
-nothing outside it is read or written. `--reproduce` also times
-`granchain reproduce --quick` (or the full one with `--full`) on the warm cache.
-`--validate` times `granchain validate --quick` on one process and on two, each first
-with an empty cache of its own and then warm, side by side.
+nothing outside it is read or written. `--reproduce` also times `granchain reproduce`
+(the full paper; `--quick` for the quick one) into a new folder, first with an empty
+cache of its own (the issue's target: at most 150 s wall, compilation included) and
+then warm. `--validate` times `granchain validate --quick` on one process and on two,
+each first with an empty cache of its own and then warm, side by side.
 
-    python benchmarks/first_run.py [--reproduce [--full]] [--validate]
+    python benchmarks/first_run.py [--reproduce [--quick]] [--validate]
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ def timed_run(python_path: Path, env: dict, out: Path) -> tuple[float, float, fl
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reproduce", action="store_true")
-    parser.add_argument("--full", action="store_true")
+    parser.add_argument("--quick", action="store_true")
     parser.add_argument("--validate", action="store_true")
     args = parser.parse_args()
     source = Path(granchain.__file__).parent
@@ -66,18 +67,30 @@ def main() -> None:
             print(f"{name:28s} {wall:9.2f} {compile_s:12.2f} {run_s:8.2f}")
             figure(f"granchain run, {name}", wall, "s", "wall time of the default run")
         if args.reproduce:
-            cmd = [sys.executable, "-c", "import sys; sys.path.insert(0, sys.argv[1]); "
-                   "sys.argv = ['granchain', 'reproduce', '--out', sys.argv[2]] + "
-                   "sys.argv[3:]; from granchain.cli import main; main()",
-                   str(tmp / "first"), str(tmp / "paper")] + ([] if args.full else ["--quick"])
-            t0 = time.perf_counter()
-            p = subprocess.run(cmd, env=env, capture_output=True, text=True)
-            if p.returncode != 0:
-                raise SystemExit(p.stderr[-3000:])
-            print(f"granchain reproduce{'' if args.full else ' --quick'} (warm cache): "
-                  f"{time.perf_counter() - t0:.1f} s wall")
+            reproduce_empty_then_warm(tmp, env, args.quick)
         if args.validate:
             validate_side_by_side(tmp, env)
+
+
+def reproduce_empty_then_warm(tmp: Path, env: dict, quick: bool) -> None:
+    """`granchain reproduce` (full, or `--quick`) with an empty kernel cache, then warm."""
+    cache_env = {**env, "XDG_CACHE_HOME": str(tmp / "cache_reproduce")}
+    name = "reproduce --quick" if quick else "reproduce"
+    for state in ("empty cache", "warm cache"):
+        cmd = [sys.executable, "-c", "import sys; sys.path.insert(0, sys.argv[1]); "
+               "sys.argv = ['granchain', 'reproduce', '--out', sys.argv[2]] + "
+               "sys.argv[3:]; from granchain.cli import main; main()",
+               str(tmp / "first"), str(tmp / f"paper_{state.split()[0]}")]
+        cmd += ["--quick"] if quick else []
+        t0 = time.perf_counter()
+        p = subprocess.run(cmd, env=cache_env, capture_output=True, text=True)
+        if p.returncode != 0:
+            raise SystemExit(p.stderr[-3000:])
+        wall = time.perf_counter() - t0
+        print(f"granchain {name}, {state}: {wall:.1f} s wall")
+        figure(f"granchain {name}, {state}", wall, "s",
+               "wall time; target <= 150 s with an empty cache" if not quick and
+               state == "empty cache" else "wall time")
 
 
 def validate_side_by_side(tmp: Path, env: dict) -> None:
