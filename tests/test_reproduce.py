@@ -81,3 +81,36 @@ def test_each_kernel_is_compiled_by_the_first_runs_and_once():
     assert ordered[0] == runs[0]
     rest = ordered[distinct:]
     assert rest == [s for s in runs if s in rest]
+
+
+def _lyapunov_pid(plan, path):
+    import os
+
+    return os.getpid()
+
+
+def test_the_lyapunov_estimate_runs_beside_the_sweep_only_with_two_workers(monkeypatch,
+                                                                          tmp_path):
+    # with --workers 1 reproduce keeps to one process: the estimate then runs after the
+    # sweep, in it; with 2 in a process of its own, started before the runs are read back
+    import os
+
+    import granchain.reproduce as rp
+    from granchain.reproduce import execute
+    from granchain.reproduce.plan import quick_plan
+
+    events = []
+    monkeypatch.setattr(rp, "lyapunov_of", _lyapunov_pid)
+    monkeypatch.setattr(execute, "load_runs", lambda runs, d: events.append("read") or {})
+    monkeypatch.setattr(rp, "_robustness", lambda *a: events.append("sweep") or "ds")
+    for workers in (1, 2):
+        events.clear()
+        ran, robustness, pid = rp._after_the_runs(quick_plan(), tmp_path, workers, False,
+                                                  events.append)
+        assert (ran, robustness) == ({}, "ds")
+        assert (pid == os.getpid()) == (workers == 1), (workers, pid)
+        lyapunov = [e for e in events if e.startswith("Lyapunov")]
+        assert len(lyapunov) == 1
+        order = ["read", "sweep", lyapunov[0]] if workers == 1 else [lyapunov[0], "read",
+                                                                     "sweep"]
+        assert events == order, events

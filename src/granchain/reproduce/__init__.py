@@ -55,11 +55,11 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
         The summary (what ``summary.json`` holds).
     """
     from .. import figures
-    from .._pool import check_workers, process_pool
+    from .._pool import check_workers
     from ..figures.common import save, style
     from ..files import atomic_write
     from . import report, summary
-    from .execute import execute, load_runs
+    from .execute import execute
 
     check_workers(workers)
     out = Path(out)
@@ -69,17 +69,7 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
     log(f"granchain reproduce: {len(plan.runs)} simulations "
         f"({'quick' if quick else 'full size'}) into {out}/")
     reused = execute(plan.runs, out / "data", workers=workers, log=log, force=force)
-    with process_pool(1) as beside:
-        # the Lyapunov estimate runs in a process of its own while this one reads the
-        # runs and the sweep starts (its longest point leaves one worker idle anyway)
-        lyapunov = None
-        if plan.event_dts:
-            log("Lyapunov exponent behind the front (events integrator), beside the sweep")
-            lyapunov = beside.submit(lyapunov_of, plan, out / "data" / "lyapunov.json")
-        ran = load_runs(plan.runs, out / "data")
-        robustness = _robustness(plan, out, workers, force, log)
-        if lyapunov is not None:
-            lyapunov = lyapunov.result()
+    ran, robustness, lyapunov = _after_the_runs(plan, out, workers, force, log)
     t_sim = time.perf_counter() - t0
     log("analysis")
     s, notes = summary.compute(plan, ran["results"], robustness, lyapunov)
@@ -103,6 +93,36 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 2, log=print,
     report.write(out, s, notes, made, timing)
     log(f"wrote {out / 'report.html'} and {out / 'summary.json'} ({total:.1f} s)")
     return s
+
+
+def _after_the_runs(plan: Plan, out: Path, workers: int, force: bool, log):
+    """The runs read back, the robustness sweep and the Lyapunov estimate.
+
+    With two workers or more, the Lyapunov estimate runs in a process of its own while
+    this one reads the runs and the sweep starts (the sweep's longest point leaves a
+    worker idle anyway); with one, after the sweep, in this process.
+
+    Returns:
+        (:func:`~granchain.reproduce.execute.load_runs`'s dict, the sweep's dataset,
+        the :class:`~granchain.chaos.LyapunovEstimate` or None).
+    """
+    from .._pool import process_pool
+    from .execute import load_runs
+
+    lyapunov_file = out / "data" / "lyapunov.json"
+    with process_pool(1) as beside:
+        lyapunov = None
+        if plan.event_dts and workers > 1:
+            log("Lyapunov exponent behind the front (events integrator), beside the sweep")
+            lyapunov = beside.submit(lyapunov_of, plan, lyapunov_file)
+        ran = load_runs(plan.runs, out / "data")
+        robustness = _robustness(plan, out, workers, force, log)
+        if lyapunov is not None:
+            lyapunov = lyapunov.result()
+        elif plan.event_dts:
+            log("Lyapunov exponent behind the front (events integrator)")
+            lyapunov = lyapunov_of(plan, lyapunov_file)
+    return ran, robustness, lyapunov
 
 
 def _robustness(plan: Plan, out: Path, workers: int, force: bool, log):
