@@ -592,8 +592,9 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
                                        threads_per_worker=1, processes=True,
                                        dashboard_address=":0")
         client = Client(cluster)
+    n_workers = len(client.scheduler_info()["workers"])
     log(f"dask: {client.dashboard_link or 'no dashboard'} "
-        f"({len(client.scheduler_info()['workers'])} workers)")
+        f"({n_workers} worker{'s' if n_workers != 1 else ''})")
     bar = None
     if progress:
         from tqdm import tqdm

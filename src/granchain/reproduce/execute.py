@@ -125,7 +125,8 @@ def execute(runs: list[RunSpec], data_dir: Path, workers: int = 2, log=print,
         log(f"  {skipped} runs already done in {data_dir}, reused")
     if todo:
         workers = max(1, min(workers, len(todo), os.cpu_count() or 1))
-        log(f"  {len(todo)} runs on {workers} processes")
+        log(f"  {len(todo)} run{'s' if len(todo) != 1 else ''} on {workers} "
+            f"process{'es' if workers != 1 else ''}")
         done = 0
         with process_pool(workers) as pool:
             futures = [pool.submit(_run_one, s, str(paths[s.name])) for s in todo]

@@ -280,7 +280,8 @@ def write(out: Path, summary: dict, notes: list[str], figures: list[tuple[str, s
               for th, v in summary["beta"]["by_threshold"].items()]
     parts += ["</table>", "<h2>Time</h2>",
               f"<p>Total {timing['total_s']:.1f} s wall: simulations "
-              f"{timing['simulations_s']:.1f} s on {timing['workers']} processes, analysis and "
+              f"{timing['simulations_s']:.1f} s on {timing['workers']} "
+              f"process{'es' if timing['workers'] != 1 else ''}, analysis and "
               f"figures {timing['analysis_s']:.1f} s. Longest runs (each run's own compute "
               "time, from its result file): "
               + ", ".join(f"{k} {v:.1f} s" + (" (reused)" if k in timing["reused"] else "")
