@@ -114,6 +114,9 @@ def validate_side_by_side(tmp: Path, env: dict) -> None:
         one, two = walls[1, state], walls[2, state]
         print(f"{state:12s} 1 process {one:7.1f} s, 2 processes {two:7.1f} s: "
               f"ratio {one / two:.2f}")
+        figure(f"validate --quick, {state}, 2 processes", two, "s",
+               "wall time; target <= 60 s" + (" (empty cache)" if state == "empty cache"
+                                              else ""))
         figure(f"validate --quick, {state}, 1 / 2 processes", one / two, "x",
                "wall time on one process over two")
 

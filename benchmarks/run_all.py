@@ -50,8 +50,9 @@ BENCHMARKS: dict[str, tuple[str, list[str], list[str]]] = {
     "parallel.py": ("one long chain on 1 and 2 threads", ["--repeat", "3"], []),
     "scaling.py": ("cost against N at fixed time (the window), with snapshots",
                    ["--repeat", "1", "--snapshots"], []),
-    "first_run.py": ("the default run with an empty, a warm and a shared kernel cache",
-                     [], ["--reproduce"]),
+    "first_run.py": ("the default run with an empty, a warm and a shared kernel cache; "
+                     "with --full also reproduce and validate --quick, cold then warm",
+                     [], ["--reproduce", "--validate"]),
     "sweep.py": ("the robustness sweep, serial against a LocalCluster", [], []),
     "ensemble.py": ("a sweep task's cost beyond its run, batched or not", [], []),
     "energy_balance.py": ("the observed order of the energy balance with dissipation", [],
