@@ -29,12 +29,17 @@ import granchain
 import granchain as gc
 
 
+def cli_command(python_path: Path, *args) -> list[str]:
+    """`granchain ARGS` in a fresh interpreter that imports granchain from python_path."""
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); sys.argv = ['granchain'] + "
+            "sys.argv[2:]; from granchain.cli import main; main()")
+    return [sys.executable, "-c", code, str(python_path), *map(str, args)]
+
+
 def timed_run(python_path: Path, env: dict, out: Path) -> tuple[float, float, float]:
     """(wall, compile_s, run_s) of `granchain run --out OUT -q` importing from python_path."""
-    code = ("import sys; sys.path.insert(0, sys.argv[1]); sys.argv = ['granchain', 'run', "
-            "'--out', sys.argv[2], '-q']; from granchain.cli import main; main()")
     t0 = time.perf_counter()
-    p = subprocess.run([sys.executable, "-c", code, str(python_path), str(out)], env=env,
+    p = subprocess.run(cli_command(python_path, "run", "--out", out, "-q"), env=env,
                        capture_output=True, text=True)
     wall = time.perf_counter() - t0
     if p.returncode != 0:
@@ -77,11 +82,8 @@ def reproduce_empty_then_warm(tmp: Path, env: dict, quick: bool) -> None:
     cache_env = {**env, "XDG_CACHE_HOME": str(tmp / "cache_reproduce")}
     name = "reproduce --quick" if quick else "reproduce"
     for state in ("empty cache", "warm cache"):
-        cmd = [sys.executable, "-c", "import sys; sys.path.insert(0, sys.argv[1]); "
-               "sys.argv = ['granchain', 'reproduce', '--out', sys.argv[2]] + "
-               "sys.argv[3:]; from granchain.cli import main; main()",
-               str(tmp / "first"), str(tmp / f"paper_{state.split()[0]}")]
-        cmd += ["--quick"] if quick else []
+        cmd = cli_command(tmp / "first", "reproduce", "--out",
+                          tmp / f"paper_{state.split()[0]}", *(["--quick"] if quick else []))
         t0 = time.perf_counter()
         p = subprocess.run(cmd, env=cache_env, capture_output=True, text=True)
         if p.returncode != 0:
@@ -100,10 +102,8 @@ def validate_side_by_side(tmp: Path, env: dict) -> None:
         cache_env = {**env, "XDG_CACHE_HOME": str(tmp / f"cache_validate_{workers}")}
         for state in ("empty cache", "warm cache"):
             out = tmp / f"validation_{workers}_{state.split()[0]}"
-            cmd = [sys.executable, "-c", "import sys; sys.path.insert(0, sys.argv[1]); "
-                   "sys.argv = ['granchain', 'validate', '--quick', '--out', sys.argv[2], "
-                   "'--workers', sys.argv[3]]; from granchain.cli import main; main()",
-                   str(tmp / "first"), str(out), str(workers)]
+            cmd = cli_command(tmp / "first", "validate", "--quick", "--out", out,
+                              "--workers", workers)
             t0 = time.perf_counter()
             p = subprocess.run(cmd, env=cache_env, capture_output=True, text=True)
             if p.returncode != 0:
