@@ -680,18 +680,19 @@ def case_heavy_striker(quick: bool) -> Case:
                         ("granchain", beads, ours / v, "o")])
 
 
-def _disordered_striker(n, spread, seed, v=0.1, record=True, integrator="verlet",
-                        per_tau=50):
+def _disordered_striker(n, spread, seed, v=0.1, record=True, per_tau=50):
     """A striker at v [m/s] on n steel Hertz beads whose masses are uniform in
-    [1 - spread, 1 + spread] times a bead's (seed: the draw), run at dt = tau/per_tau
-    until the pulse has crossed about 0.9 n beads; the config and the result."""
+    [1 - spread, 1 + spread] times a bead's (seed: the draw), run with RK4 at
+    dt = tau/per_tau until the pulse has crossed about 0.9 n beads; the config and the
+    result. (Equal radii: every contact has the uniform chain's law, so these runs share
+    the compiled loop of the other Hertz striker cases.)"""
     chain = {"n": n, **STEEL, "disorder": {"of": "mass", "spread": spread, "seed": seed}}
     probe = {"chain": chain, "contact": HERTZ, "excitation": {"kind": "striker",
                                                               "velocity": v}}
     tau = _collision_time(probe, v)
     dt = float(f"{tau / per_tau:.1e}")
     steps = int(0.9 * n * tau / dt)
-    run = {"t_end": steps * dt, "dt": dt, "integrator": integrator, "snapshots": [steps * dt],
+    run = {"t_end": steps * dt, "dt": dt, "integrator": "rk4", "snapshots": [steps * dt],
            "sample_every": dt if record else steps * dt, "record_maxima": record}
     return _simulate({**probe, "run": run})
 
@@ -732,8 +733,7 @@ def case_disorder(quick: bool) -> Case:
     exponent, exponent_error = float(slope[0]), float(math.sqrt(cov[0, 0]))
     # the dynamics of one disordered chain, by an independent solver
     m = 60
-    cfg, res = _disordered_striker(m, spreads[-1], 0, record=False, integrator="rk4",
-                                   per_tau=200)
+    cfg, res = _disordered_striker(m, spreads[-1], 0, record=False, per_tau=200)
     _, difference = striker_by_solve_ivp(res, cfg.chain.law.prefactor, 0.1)
     rows = ", ".join(f"{s:g}: {k:.3g} +- {e:.2g}" for s, k, e in zip(spreads, means, errors,
                                                                      strict=True))
@@ -746,7 +746,7 @@ def case_disorder(quick: bool) -> Case:
                      f"force over {seeds} seeds of {n} beads (+- the standard error over "
                      f"the independent seeds): {rows}. kappa grows as s^p with p = "
                      f"{exponent:.3f} +- {exponent_error:.3f} (a weighted fit of log kappa on "
-                     "log s), steeper than the s^2 of the variance drawn beside it (Verlet, "
+                     "log s), steeper than the s^2 of the variance drawn beside it (RK4, "
                      "dt = tau/50, for the ensemble)",
                 xlabel="spread $s$", ylabel="decay per bead $\\kappa$", log=True, logx=True,
                 curves=[("granchain (mean over seeds)", spreads, means, "o-"),
@@ -863,6 +863,7 @@ CASES = (case_toda, case_harmonic_chain, case_no_tension_lammps, case_nesterenko
 #: process, which has them compiled already
 SAME_KERNELS_AS = {"case_hertz_symmetry": "case_nesterenko",
                    "case_heavy_striker": "case_nesterenko",
+                   "case_disorder": "case_nesterenko",
                    "case_tapered": "case_unequal_spheres",
                    "case_dashpot_overlap": "case_dashpot_force",
                    "case_kuwabara_kono_one_fifth": "case_kuwabara_kono"}
