@@ -531,3 +531,37 @@ def test_a_serial_run_does_not_compile_the_parallel_steps(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                          text=True, check=True).stdout.split()
     assert out == ["0"]  # no pass compiled in blocks (two threads: one per pass type)
+
+
+def _in_lanes(terms):
+    """The sum of terms in the kernel's fixed order: term i into partial sum i % 8 (the
+    last len % 8 into the first), in order, then ((s0 + s1) + (s2 + s3)) + ((s4 + s5) +
+    (s6 + s7)); plain Python floats, so every addition is one IEEE addition."""
+    lanes = [0.0] * 8
+    whole = len(terms) - len(terms) % 8
+    for i, x in enumerate(terms):
+        lanes[i % 8 if i < whole else 0] += float(x)
+    s = lanes
+    return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
+
+
+@pytest.mark.parametrize("n, hi", [(5, 5), (300, 300), (1500, 1500), (1500, 773), (600, 257)])
+def test_energies_are_summed_in_one_fixed_order_to_the_bit(rng, n, hi):
+    # the order is the code's, not the compiler's: a reassociated sum rounded differently
+    # in a kernel compiled in its process and the same kernel loaded from numba's cache
+    from granchain._kernels.laws import BilinearLaw
+    from granchain._kernels.observe import _energies, observe_scratch
+
+    u = np.zeros(n)
+    v = np.zeros(n)
+    u[:hi] = np.cumsum(rng.uniform(-1e-6, 1e-6, hi))
+    v[:hi] = rng.normal(size=hi)
+    mass = rng.uniform(0.5, 2.0, n)
+    k, r, v_scale = 1e7, 0.3, 1.25
+    kinetic, potential = _energies(BilinearLaw(k, r), u, v, v_scale, mass, hi,
+                                   observe_scratch(n))
+    w = v[:hi] * v_scale
+    assert kinetic == 0.5 * _in_lanes(mass[:hi] * w * w)
+    delta = u[:min(hi, n - 1)] - u[1:min(hi, n - 1) + 1]
+    push, pull = np.maximum(delta, 0.0), np.minimum(delta, 0.0)
+    assert potential == _in_lanes(0.5 * k * (push * push + r * pull * pull))

@@ -22,6 +22,7 @@ from .laws import (
     force_at,
     has_damping,
     right_end_force_at,
+    starting_at,
     with_rates,
 )
 
@@ -36,31 +37,85 @@ E0, FRONT_THRESHOLD, LEADING_THRESHOLD, MAX_ENERGY_ERROR, ENERGY_SCALE = 0, 1, 2
 OK, NOT_FINITE, ENERGY_DRIFT = 0, 1, 2
 
 
-# Reductions may be reassociated (vectorised); NaN and inf keep their IEEE meaning so
-# that a blow-up is still seen. Both window modes reduce over the same range [0, hi)
-# (hi: one past the last nonzero bead), so they still agree to the bit.
-_REDUCE = {"reassoc", "contract", "nsz"}
+# The energies are summed in a fixed order, without fastmath: term i goes into partial
+# sum i % 8 (the last hi % 8 terms into the first), and the eight are added as a fixed
+# tree. Reassociated, the sums' rounding depended on how LLVM vectorised the copy of the
+# function a caller had linked: a run compiled in its own process and the same run
+# loaded from numba's cache differed by an ulp in the energy. The terms are computed
+# first, _BLOCK at a time into a buffer (a loop that vectorises), then summed. Both
+# window modes sum over the same range [0, hi) (hi: one past the last nonzero bead), so
+# they agree to the bit.
+_LANES = 8
 
 
-@njit(cache=True, fastmath=_REDUCE)
-def _energies(law, u, v_raw, v_scale, mass, hi):
-    """Kinetic and elastic energy of beads [0, hi) and their contacts [J]."""
+@njit(cache=True)
+def _add_in_lanes(x, count, lanes):
+    """lanes[c] += x[i] for the i < count with i % 8 == c, the last count % 8 terms into
+    lanes[0], in order of i."""
+    a0, a1, a2, a3 = lanes[0], lanes[1], lanes[2], lanes[3]
+    a4, a5, a6, a7 = lanes[4], lanes[5], lanes[6], lanes[7]
+    whole = count - count % _LANES
+    xs = x[:whole]
+    one = np.uint64(1)
+    for q in range(whole // _LANES):
+        i = np.uint64(_LANES * q)  # unsigned: no wraparound test in the loop
+        a0 += xs[i]
+        a1 += xs[i + one]
+        a2 += xs[i + 2 * one]
+        a3 += xs[i + 3 * one]
+        a4 += xs[i + 4 * one]
+        a5 += xs[i + 5 * one]
+        a6 += xs[i + 6 * one]
+        a7 += xs[i + 7 * one]
+    for i in range(whole, count):
+        a0 += x[i]
+    lanes[0], lanes[1], lanes[2], lanes[3] = a0, a1, a2, a3
+    lanes[4], lanes[5], lanes[6], lanes[7] = a4, a5, a6, a7
+
+
+@njit(cache=True, inline="always")
+def _lanes_total(lanes):
+    return (((lanes[0] + lanes[1]) + (lanes[2] + lanes[3]))
+            + ((lanes[4] + lanes[5]) + (lanes[6] + lanes[7])))
+
+
+@njit(cache=True)
+def _energies(law, u, v_raw, v_scale, mass, hi, scratch):
+    """Kinetic and elastic energy of beads [0, hi) and their contacts [J] (``scratch``:
+    from :func:`observe_scratch`)."""
     n = u.size
-    kinetic = 0.0
-    for i in range(hi):
-        w = v_raw[i] * v_scale
-        kinetic += mass[i] * w * w
-    potential = 0.0
-    for j in range(min(hi, n - 1)):
-        potential += energy_at(law, j, u[j] - u[j + 1])
+    terms = scratch[2, :_BLOCK]
+    lanes = scratch[2, _BLOCK:_BLOCK + _LANES]
+    lanes[:] = 0.0
+    for i0 in range(0, hi, _BLOCK):
+        i1 = min(hi, i0 + _BLOCK)
+        ms = mass[i0:i1]
+        vs = v_raw[i0:i1]
+        for i in range(ms.size):
+            w = vs[i] * v_scale
+            terms[i] = ms[i] * w * w
+        _add_in_lanes(terms, i1 - i0, lanes)
+    kinetic = _lanes_total(lanes)
+    lanes[:] = 0.0
+    contacts = min(hi, n - 1)
+    for j0 in range(0, contacts, _BLOCK):
+        j1 = min(contacts, j0 + _BLOCK)
+        local = starting_at(law, j0)  # its contact j is contact j0 + j
+        left = u[j0:j1]
+        right = u[j0 + 1:j1 + 1]
+        for j in range(left.size):
+            terms[j] = energy_at(local, j, left[j] - right[j])
+        _add_in_lanes(terms, j1 - j0, lanes)
+    potential = _lanes_total(lanes)
     # walls at the ends (none: 0.0, compiled away); beads >= hi are at rest, u = 0
     potential += ends_energy(law, u[0], u[n - 1])
     return 0.5 * kinetic, potential
 
 
-# Maxima may also skip NaNs (maxnum; and assume none): a NaN velocity makes the kinetic
-# energy NaN, and the observation then reports NOT_FINITE whatever the maxima say.
-_MAXIMA = _REDUCE | {"nnan"}
+# Maxima may be reassociated (vectorised: the largest of a set is the same in any order)
+# and may skip NaNs (maxnum; and assume none): a NaN velocity makes the kinetic energy
+# NaN, and the observation then reports NOT_FINITE whatever the maxima say.
+_MAXIMA = {"reassoc", "contract", "nsz", "nnan"}
 _BLOCK = 256
 
 
@@ -109,8 +164,9 @@ def _last_above(x, scale, level, largest_abs, lo, start, hi):
 
 @njit(cache=True)
 def observe_scratch(n):
-    """Scratch space for :func:`observe` on a chain of n beads (allocated once per loop)."""
-    return np.empty((2, n // _BLOCK + 1))
+    """Scratch space for :func:`observe` on a chain of n beads (allocated once per loop):
+    rows 0 and 1 the block maxima, row 2 the energies' terms and partial sums."""
+    return np.empty((3, max(n // _BLOCK + 1, _BLOCK + _LANES)))
 
 
 @njit(cache=True)
@@ -123,7 +179,7 @@ def observe(law, u, v_raw, v_scale, mass, lo, hi, params, out, scratch, work=0.0
     above params[MAX_ENERGY_ERROR]).
     """
     n = u.size
-    kinetic, potential = _energies(law, u, v_raw, v_scale, mass, hi)
+    kinetic, potential = _energies(law, u, v_raw, v_scale, mass, hi, scratch)
     lo = max(lo, 0)
     # the fastest bead: the largest (scaled) velocity from vectorised block maxima, then
     # the first bead that has it; v_scale > 0 preserves the order
