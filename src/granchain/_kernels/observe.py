@@ -22,7 +22,6 @@ from .laws import (
     force_at,
     has_damping,
     right_end_force_at,
-    starting_at,
     with_rates,
 )
 
@@ -38,22 +37,20 @@ OK, NOT_FINITE, ENERGY_DRIFT = 0, 1, 2
 
 
 # The energies are summed in a fixed order, without fastmath: term i goes into partial
-# sum i % 8 (the last hi % 8 terms into the first), and the eight are added as a fixed
-# tree. Reassociated, the sums' rounding depended on how LLVM vectorised the copy of the
-# function a caller had linked: a run compiled in its own process and the same run
-# loaded from numba's cache differed by an ulp in the energy. The terms are computed
-# first, _BLOCK at a time into a buffer (a loop that vectorises), then summed. Both
-# window modes sum over the same range [0, hi) (hi: one past the last nonzero bead), so
-# they agree to the bit.
+# sum i % 8 (the last count % 8 terms into the first), and the eight are added as a
+# fixed tree. Reassociated, the sums' rounding depended on how LLVM vectorised the copy
+# of the function a caller had linked: a run compiled in its own process and the same
+# run loaded from numba's cache differed by an ulp in the energy. The terms are
+# computed first into a scratch row (a loop that vectorises), then summed. Both window
+# modes sum over the same range [0, hi) (hi: one past the last nonzero bead), so they
+# agree to the bit.
 _LANES = 8
 
 
 @njit(cache=True)
-def _add_in_lanes(x, count, lanes):
-    """lanes[c] += x[i] for the i < count with i % 8 == c, the last count % 8 terms into
-    lanes[0], in order of i."""
-    a0, a1, a2, a3 = lanes[0], lanes[1], lanes[2], lanes[3]
-    a4, a5, a6, a7 = lanes[4], lanes[5], lanes[6], lanes[7]
+def _sum_in_lanes(x, count):
+    """The sum of x[:count] in the fixed order above."""
+    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = 0.0
     whole = count - count % _LANES
     xs = x[:whole]
     one = np.uint64(1)
@@ -69,14 +66,7 @@ def _add_in_lanes(x, count, lanes):
         a7 += xs[i + 7 * one]
     for i in range(whole, count):
         a0 += x[i]
-    lanes[0], lanes[1], lanes[2], lanes[3] = a0, a1, a2, a3
-    lanes[4], lanes[5], lanes[6], lanes[7] = a4, a5, a6, a7
-
-
-@njit(cache=True, inline="always")
-def _lanes_total(lanes):
-    return (((lanes[0] + lanes[1]) + (lanes[2] + lanes[3]))
-            + ((lanes[4] + lanes[5]) + (lanes[6] + lanes[7])))
+    return ((a0 + a1) + (a2 + a3)) + ((a4 + a5) + (a6 + a7))
 
 
 @njit(cache=True)
@@ -84,29 +74,15 @@ def _energies(law, u, v_raw, v_scale, mass, hi, scratch):
     """Kinetic and elastic energy of beads [0, hi) and their contacts [J] (``scratch``:
     from :func:`observe_scratch`)."""
     n = u.size
-    terms = scratch[2, :_BLOCK]
-    lanes = scratch[2, _BLOCK:_BLOCK + _LANES]
-    lanes[:] = 0.0
-    for i0 in range(0, hi, _BLOCK):
-        i1 = min(hi, i0 + _BLOCK)
-        ms = mass[i0:i1]
-        vs = v_raw[i0:i1]
-        for i in range(ms.size):
-            w = vs[i] * v_scale
-            terms[i] = ms[i] * w * w
-        _add_in_lanes(terms, i1 - i0, lanes)
-    kinetic = _lanes_total(lanes)
-    lanes[:] = 0.0
+    terms = scratch[2]
+    for i in range(hi):
+        w = v_raw[i] * v_scale
+        terms[i] = mass[i] * w * w
+    kinetic = _sum_in_lanes(terms, hi)
     contacts = min(hi, n - 1)
-    for j0 in range(0, contacts, _BLOCK):
-        j1 = min(contacts, j0 + _BLOCK)
-        local = starting_at(law, j0)  # its contact j is contact j0 + j
-        left = u[j0:j1]
-        right = u[j0 + 1:j1 + 1]
-        for j in range(left.size):
-            terms[j] = energy_at(local, j, left[j] - right[j])
-        _add_in_lanes(terms, j1 - j0, lanes)
-    potential = _lanes_total(lanes)
+    for j in range(contacts):
+        terms[j] = energy_at(law, j, u[j] - u[j + 1])
+    potential = _sum_in_lanes(terms, contacts)
     # walls at the ends (none: 0.0, compiled away); beads >= hi are at rest, u = 0
     potential += ends_energy(law, u[0], u[n - 1])
     return 0.5 * kinetic, potential
@@ -164,9 +140,10 @@ def _last_above(x, scale, level, largest_abs, lo, start, hi):
 
 @njit(cache=True)
 def observe_scratch(n):
-    """Scratch space for :func:`observe` on a chain of n beads (allocated once per loop):
-    rows 0 and 1 the block maxima, row 2 the energies' terms and partial sums."""
-    return np.empty((3, max(n // _BLOCK + 1, _BLOCK + _LANES)))
+    """Scratch space for :func:`observe` on a chain of n beads (allocated once per loop;
+    what no observation reaches is never touched): rows 0 and 1 the block maxima, row 2
+    the energies' terms."""
+    return np.empty((3, max(n, n // _BLOCK + 1)))
 
 
 @njit(cache=True)
