@@ -7,7 +7,8 @@ from hypothesis import strategies as st
 
 from granchain import reference
 from granchain._kernels import forces, steppers
-from granchain._kernels.observe import FIELDS, N_FIELDS
+from granchain._kernels.laws import BilinearLaw
+from granchain._kernels.observe import FIELDS, N_FIELDS, _energies, observe_scratch
 from granchain.contact import BilinearContact
 from granchain.integrate import INTEGRATORS, _gear5_amplification
 
@@ -541,17 +542,14 @@ def _in_lanes(terms):
     whole = len(terms) - len(terms) % 8
     for i, x in enumerate(terms):
         lanes[i % 8 if i < whole else 0] += float(x)
-    s = lanes
-    return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
+    return (((lanes[0] + lanes[1]) + (lanes[2] + lanes[3]))
+            + ((lanes[4] + lanes[5]) + (lanes[6] + lanes[7])))
 
 
 @pytest.mark.parametrize("n, hi", [(5, 5), (300, 300), (1500, 1500), (1500, 773), (600, 257)])
 def test_energies_are_summed_in_one_fixed_order_to_the_bit(rng, n, hi):
     # the order is the code's, not the compiler's: a reassociated sum rounded differently
     # in a kernel compiled in its process and the same kernel loaded from numba's cache
-    from granchain._kernels.laws import BilinearLaw
-    from granchain._kernels.observe import _energies, observe_scratch
-
     u = np.zeros(n)
     v = np.zeros(n)
     u[:hi] = np.cumsum(rng.uniform(-1e-6, 1e-6, hi))
