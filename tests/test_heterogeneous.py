@@ -171,6 +171,43 @@ def test_a_tapered_hertz_chain_agrees_with_an_independent_solver():
     assert exact[2 * n - 1] > v
 
 
+def test_a_decorated_chain_is_two_contacts_in_series_as_its_small_beads_vanish():
+    """Small beads between large ones: each contact's prefactor from a large and a small
+    sphere, and a decoration of mass m << M moves the large beads as the chain of two
+    contacts in series (2^(-3/2) A) to within 2 m/M of the striker's speed."""
+    from granchain.validate import hertz_in_series
+
+    big, small, v, cells, ratio = 5e-3, 2e-3, 0.5, 8, 1e-3
+    n = 2 * cells + 1
+    heavy = 4 / 3 * math.pi * STEEL["density"] * big**3
+    e_star = STEEL["young"] / (2 * (1 - STEEL["poisson"] ** 2))
+    a = 4 / 3 * e_star * math.sqrt(big * small / (big + small))
+    tau = (heavy / a) ** 0.4 * v**-0.2
+    dt = float(f"{tau * math.sqrt(ratio) / 100:.1e}")
+    steps = int(round(8 * tau / dt / 10)) * 10
+    cfg = config({"n": n, "radius": big, "density": STEEL["density"],
+                  "pattern": [{"radius": big, "mass": heavy},
+                              {"radius": small, "mass": ratio * heavy}]},
+                 HERTZ, {"kind": "striker", "velocity": v}, None,
+                 {"t_end": steps * dt, "dt": dt, "integrator": "rk4",
+                  "snapshots": [steps * dt], "sample_every": steps * dt / 10,
+                  "sensors": [n - 2]})  # (the tapered chain's loop)
+    result = run_simulation(cfg.chain, cfg.run)
+    d = result.data
+    assert np.array_equal(d.radius.values, np.tile([big, small], cells + 1)[:n])
+    assert np.allclose(d.contact_scale.values * cfg.chain.law.prefactor, a, rtol=1e-14)
+    overview = dict(result.overview())  # what granchain show prints
+    assert "radius 0.002 to 0.005 m" in overview["chain"]
+    assert f"times {math.sqrt(2 * small / (big + small)):.4g} (contact_scale)" \
+        in overview["contact law"]
+    series = hertz_in_series(a, np.full(cells + 1, heavy), v, steps * dt)
+    difference = np.max(np.abs(d.v.values[-1][::2] - series)) / v
+    assert difference < 2 * ratio
+    # not the law of equal spheres in series: that chain is another one
+    other = hertz_in_series(cfg.chain.law.prefactor, np.full(cells + 1, heavy), v, steps * dt)
+    assert np.max(np.abs(d.v.values[-1][::2] - other)) / v > 50 * ratio
+
+
 # -- the bead arrays
 
 

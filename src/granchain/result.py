@@ -347,9 +347,18 @@ class Result:
             if k != "kind" and isinstance(v, float))
         summary = self.summary()
         diag = self.diagnostics
+        chain_text = (f"{d.sizes.get('bead', model.get('n', '?'))} beads, "
+                      f"{model.get('left', '?')} left end, {model.get('right', '?')} right end")
+        for name, unit in (("mass", "kg"), ("radius", "m")):
+            if name in d and d[name].size and float(d[name].min()) != float(d[name].max()):
+                chain_text += (f"; {name} {float(d[name].min()):.4g} to "
+                               f"{float(d[name].max()):.4g} {unit}")
+        if "contact_scale" in d and d.contact_scale.size:
+            lo, hi = float(d.contact_scale.min()), float(d.contact_scale.max())
+            law_text += (f"; each contact's force times {lo:.4g}" if lo == hi else
+                         f"; contact forces times {lo:.4g} to {hi:.4g}") + " (contact_scale)"
         rows = [
-            ("chain", f"{d.sizes.get('bead', model.get('n', '?'))} beads, "
-                      f"{model.get('left', '?')} left end, {model.get('right', '?')} right end"),
+            ("chain", chain_text),
             ("contact law", law_text),
             ("excitation", excitation_text),
             ("run", f"{attrs.get('integrator', '?')}, dt = {float(attrs.get('dt', 'nan')):g} s,"

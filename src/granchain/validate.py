@@ -599,6 +599,95 @@ def case_tapered(quick: bool) -> Case:
                                                              "o--")])
 
 
+def hertz_in_series(prefactor: float, masses, v: float, t_end: float):
+    """The final velocities [m/s] of a striker at v [m/s] on a chain of ``masses`` [kg]
+    whose neighbours interact through two Hertz contacts of ``prefactor`` A [N/m^1.5] in
+    series, with a massless bead between them: in force balance it halves the overlap, so
+    F = A (delta / 2)^(3/2) = 2^(-3/2) A delta^(3/2). By solve_ivp (DOP853, rtol 1e-12).
+
+    Args:
+        prefactor: A of each of the two contacts [N/m^1.5].
+        masses: the beads the massless ones join [kg].
+        v: the striker's speed [m/s] (bead 0; the others at rest, just touching).
+        t_end: the time [s] of the velocities returned.
+
+    Returns:
+        The velocities [m/s] at t_end.
+    """
+    from scipy.integrate import solve_ivp
+
+    masses = np.asarray(masses, dtype=np.float64)
+    n = masses.size
+    a_eff = prefactor * 2.0**-1.5
+
+    def rhs(t, y):
+        f = a_eff * np.maximum(y[:n - 1] - y[1:n], 0.0) ** 1.5
+        return np.concatenate((y[n:], (np.concatenate(([0.0], f))
+                                       - np.concatenate((f, [0.0]))) / masses))
+
+    y0 = np.zeros(2 * n)
+    y0[n] = v
+    return solve_ivp(rhs, (0.0, t_end), y0, method="DOP853", rtol=1e-12,
+                     atol=1e-18).y[n:, -1]
+
+
+def case_decorated(quick: bool) -> Case:
+    """A decorated Hertz chain (small beads between large ones): as the small beads'
+    mass m goes to zero, the large beads move as a uniform chain of two contacts in
+    series, and the difference closes at order 1 in m/M.
+
+    Args:
+        quick: the shorter case of ``granchain validate --quick``.
+
+    Returns:
+        The :class:`Case`, with what was compared, the numbers and whether it passed.
+    """
+    big, small, v, cells = 5e-3, 2e-3, 0.5, 15
+    young, poisson = HERTZ["young"], HERTZ["poisson"]
+    n = 2 * cells + 1  # large beads at both ends
+    heavy = 4.0 / 3.0 * math.pi * big**3 * STEEL["density"]
+    # each contact joins a large and a small sphere of one steel: written out, not the
+    # code's own prefactor
+    a = (4.0 / 3.0) * young / (2.0 * (1.0 - poisson**2)) * math.sqrt(big * small
+                                                                      / (big + small))
+    tau = (heavy / a) ** 0.4 * v ** -0.2
+    ratios = [1e-2, 1e-3] if quick else [1e-2, 1e-3, 1e-4]
+    errors, shares = [], []
+    for ratio in ratios:
+        dt = float(f"{tau * math.sqrt(ratio) / 100:.1e}")  # the small beads' time scale
+        steps = int(round(12 * tau / dt / 10)) * 10
+        t_end = steps * dt
+        cell = [{"radius": big, "mass": heavy}, {"radius": small, "mass": ratio * heavy}]
+        _, res = _simulate({"chain": {"n": n, **STEEL, "pattern": cell}, "contact": HERTZ,
+                            "excitation": {"kind": "striker", "velocity": v},
+                            "run": {"t_end": t_end, "dt": dt, "integrator": "rk4",
+                                    "snapshots": [t_end], "sample_every": t_end / 10,
+                                    "window": False}})
+        velocities = res.data.v.values[-1]
+        series = hertz_in_series(a, np.full(cells + 1, heavy), v, t_end)
+        errors.append(float(np.max(np.abs(velocities[::2] - series)) / v))
+        shares.append(float(np.sum(ratio * velocities[1::2] ** 2) / v**2))
+    order, _ = _convergence(ratios, errors, 1)
+    scaled = [e / x for e, x in zip(errors, ratios, strict=True)]  # flat at order 1
+    return Case("decorated_chain", "Decorated Hertz chain: a light decoration is two "
+                "contacts in series",
+                f"observed order in m/M of max |v_i - v_i,series| / v over the large beads "
+                f"at t = 12 tau (m/M = {', '.join(f'{x:g}' for x in ratios)}; spheres of 5 "
+                f"and 2 mm, {cells} cells, striker at {v:g} m/s; RK4, dt = tau (m/M)^(1/2) "
+                "/ 100)",
+                "closed form: a massless small bead in force balance halves the overlap, "
+                "so the large beads interact as 2^(-3/2) A delta^(3/2), A = (4/3) E* "
+                "sqrt(R r / (R + r)); that chain by solve_ivp (DOP853, rtol 1e-12). The "
+                "small beads' neglected inertia and rattling are of order m/M", 1.0, order,
+                0.1,
+                note=f"errors {', '.join(f'{x:.3g}' for x in errors)}; the small beads hold "
+                     f"{', '.join(f'{x:.2g}' for x in shares)} of the striker's energy",
+                xlabel="$m / M$",
+                ylabel="max $|v_i - v_{i,\\mathrm{series}}|\\, /\\, (v\\, m / M)$",
+                logx=True, ylim=(0.0, 1.5 * max(scaled)),
+                curves=[("granchain (flat: order 1)", ratios, scaled, "o-")])
+
+
 def striker_by_solve_ivp(result, prefactor: float, v: float):
     """The final velocities [m/s] of the run ``result`` (a striker at v [m/s] on beads at
     rest, uniform Hertz prefactor [N/m^1.5]) by solve_ivp (DOP853, rtol 1e-12) of the
@@ -855,9 +944,9 @@ def case_events_exact(quick: bool) -> Case:
 #: every case, in the order of the page
 CASES = (case_toda, case_harmonic_chain, case_no_tension_lammps, case_nesterenko,
          case_hertz_symmetry, case_dimer_band_edges, case_unequal_spheres, case_tapered,
-         case_heavy_striker, case_disorder, case_dashpot_force, case_dashpot_overlap,
-         case_kuwabara_kono, case_kuwabara_kono_one_fifth, case_energy_balance_order,
-         case_events_exact)
+         case_decorated, case_heavy_striker, case_disorder, case_dashpot_force,
+         case_dashpot_overlap, case_kuwabara_kono, case_kuwabara_kono_one_fifth,
+         case_energy_balance_order, case_events_exact)
 
 #: cases that run the kernels of an earlier one: on a pool they run after it, in its
 #: process, which has them compiled already
@@ -865,6 +954,7 @@ SAME_KERNELS_AS = {"case_hertz_symmetry": "case_nesterenko",
                    "case_heavy_striker": "case_nesterenko",
                    "case_disorder": "case_nesterenko",
                    "case_tapered": "case_unequal_spheres",
+                   "case_decorated": "case_unequal_spheres",
                    "case_dashpot_overlap": "case_dashpot_force",
                    "case_kuwabara_kono_one_fifth": "case_kuwabara_kono"}
 
@@ -1037,7 +1127,8 @@ def run_validation(out: str | Path, *, quick: bool = False, force: bool = False,
                      lambda tmp, arrays=arrays, labels=labels: _savez(tmp, labels, arrays))
         log(f"[{len(by_index)}/{len(cases)}] {'pass' if case.passed else 'FAIL'}  "
             f"{case.name}: ours {case.ours:.10g}, expected {case.expected:.10g} "
-            f"(tolerance {case.tolerance:.3g} {case.unit}; {case.seconds:.1f} s)")
+            f"(tolerance {case.tolerance:.3g}{'' if case.unit == '1' else ' ' + case.unit}; "
+            f"{case.seconds:.1f} s)")
     done = [by_index[i] for i in range(len(cases))]
     summary = {"granchain_version": __version__, "quick": quick,
                "passed": sum(c.passed for c in done), "cases": len(done),
