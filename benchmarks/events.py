@@ -11,19 +11,26 @@ Run: python benchmarks/events.py [--t-end 1.4e-2] [--gear5-dt 1e-8] [--repeat 2]
    the two are not separable from whole runs, whose switch count grows with their
    bead-steps), at N = 1500 and 3000 (where the front has not reached the end, the same
    work: a check of the window).
+3. Where a step's time goes: one step from the paper's state at t = 0.01 and 0.014 s
+   (dt = 1e-6 s), whole, and without its switches (the series, each contact's first
+   search and the evaluation: the work a split over threads could share); the share of
+   the switches bounds what two threads could gain.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 
 import numpy as np
 from _figures import figure
 from kernels import cpu_model  # benchmarks/kernels.py
+from numba import njit
 
 import granchain as gc
+from granchain._kernels import events as ev
 from granchain.integrate import Simulation
 
 EVENT_DTS = (4e-6, 2e-6, 1e-6, 5e-7, 2.5e-7)
@@ -36,6 +43,94 @@ def timed(chain, **run):
     elapsed = time.perf_counter() - t0
     res = sim.result()
     return elapsed, res
+
+
+@njit(cache=False)
+def step_without_switches(law, y, work, inv_mass, lo, hi, h):
+    """The events step's work on every bead and contact, its switches left out: the
+    series, the quick exclusion and first search of each contact, the evaluation at the
+    step's end (a copy of those parts of events.event_step). Returns the contacts that
+    switch in the step."""
+    n = y.shape[1]
+    c = work[:ev.DEGREE + 1]
+    start = work[ev.PIECE_START_ROW]
+    kk = work[ev.STIFFNESS_ROW]
+    branch = y[2]
+    j_lo, j_hi = max(lo - 1, 0), min(hi, n - 1)
+    for j in range(j_lo, j_hi):
+        kk[j] = ev.branch_stiffness(law, j, branch[j])
+    for i in range(max(lo - 1, 0), min(hi + 1, n)):
+        c[0, i] = y[0, i]
+        start[i] = 0.0
+        if lo <= i < hi:
+            c[1, i] = y[1, i]
+        else:
+            for q in range(1, ev.DEGREE + 1):
+                c[q, i] = 0.0
+    if lo >= 1 and hi <= n - 1 and hi > lo:
+        ev._recursion_interior(c, kk, inv_mass, lo, hi)
+    else:
+        ev._recursion(c, kk, inv_mass, lo, hi, n)
+    poly = np.empty((2, ev.DEGREE + 1))
+    shifted = np.empty((3, ev.DEGREE + 1))
+    scratch = np.empty((4, 128))
+    hq = np.empty(ev.DEGREE + 1)
+    hq[0] = 1.0
+    for q in range(1, ev.DEGREE + 1):
+        hq[q] = hq[q - 1] * h
+    switching = 0
+    for j in range(j_lo, j_hi):
+        sign = 1.0 - 2.0 * branch[j]
+        bound = 0.0
+        for q in range(1, ev.DEGREE + 1):
+            bound += abs(c[q, j] - c[q, j + 1]) * hq[q]
+        if sign * (c[0, j] - c[0, j + 1]) > bound:
+            continue
+        t = ev._contact_search(c, start, j, 0.0, h, sign, False, poly, shifted, scratch)
+        if t != math.inf:
+            switching += 1
+    for i in range(lo, hi):
+        s = h - start[i]
+        u = 0.0
+        v = 0.0
+        for q in range(ev.DEGREE, 0, -1):
+            u = u * s + c[q, i]
+            v = v * s + q * c[q, i]
+        y[0, i] = u * s + c[0, i]
+        y[1, i] = v
+    return switching
+
+
+def step_parts(t_stop: float, reps: int = 300) -> tuple[float, float, int, int]:
+    """(whole step [s], the step without its switches [s], switches, beads moving) from
+    the paper's state at t_stop, each the best of three means over ``reps`` steps."""
+    dt = 1e-6
+    sim = Simulation(gc.Chain(), gc.Run(t_end=t_stop, dt=dt, integrator="events",
+                                        sample_every=1e-5))
+    sim.advance(signals=())
+    n = sim.chain.n
+    hi = min(n, sim.active + 2 * ev.EventTaylor.REACH + 2)
+    log = np.zeros((0, 4))
+
+    def whole(y, work):
+        return ev.event_step(sim.law, y, work, sim.inv_mass, sim.lo, hi, dt, log)
+
+    def part(y, work):
+        return step_without_switches(sim.law, y, work, sim.inv_mass, sim.lo, hi, dt)
+
+    times, counts = {}, {}
+    for f in (whole, part, whole, part):  # the first of each compiles
+        best = math.inf
+        for _ in range(3):
+            total = 0.0
+            for _ in range(reps):
+                y, work = sim.y.copy(), sim.work.copy()
+                t0 = time.perf_counter()
+                counts[f] = f(y, work)
+                total += time.perf_counter() - t0
+            best = min(best, total / reps)
+        times[f] = best
+    return times[whole], times[part], counts[whole], hi - sim.lo
 
 
 def main() -> None:
@@ -99,6 +194,17 @@ def main() -> None:
           "window follows the front)")
     figure("events, N = 3000 / N = 1500 run time", cost[3000] / cost[1500], "x",
            "the window: ~1")
+    print("\none step of the paper's run at dt = 1e-6 s: whole, and without its switches")
+    for t_stop in (1e-2, 1.4e-2):
+        whole, part, switches, beads = step_parts(t_stop)
+        share = (whole - part) / whole
+        print(f"  t = {t_stop:g} s, {beads} beads moving, {switches} switches: "
+              f"{1e6 * whole:.1f} us, without the switches {1e6 * part:.1f} us; the "
+              f"switches {100 * share:.0f} %, so two threads sharing the rest could give "
+              f"at most {1 / (share + (1 - share) / 2):.2f}x")
+        if t_stop == 1.4e-2:
+            figure("events, share of a step in its switches (t = 0.014 s)", 100 * share,
+                   "%", "serial: bounds a speed-up on threads")
 
 
 if __name__ == "__main__":

@@ -100,3 +100,13 @@ def test_help_documents_options_with_units():
     assert p.returncode == 0
     for word in ("--set", "--out", "[m]", "[s]", "[N/m]"):
         assert word in p.stdout
+
+
+def test_threads_that_an_integrator_cannot_use_are_said_so(tmp_path):
+    p = granchain("run", "--set", "chain.n=50", "--set", "run.integrator=events",
+                  "--set", "run.dt=1e-6", "--set", "run.t_end=1e-4",
+                  "--set", "run.sample_every=1e-5", "--threads", "2", "--quiet",
+                  "--out", str(tmp_path / "e.nc"))
+    assert p.returncode == 0, p.stderr
+    assert ("the events integrator runs on one thread; run.threads = 2 is not used"
+            in p.stderr)

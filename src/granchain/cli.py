@@ -170,6 +170,9 @@ def run(
                    + (f", resumed at t = {sim.step_no * settings.dt:.6g} s" if resume else "")
                    + f"; kernels ready in {prepared:.1f} s (compiled once per version and "
                    "CPU, then cached)", err=True)
+        if settings.threads > 1 and sim.spec.serial_only:
+            typer.echo(f"granchain: note: the {settings.integrator} integrator runs on one "
+                       f"thread; run.threads = {settings.threads} is not used", err=True)
 
         state = sim.advance(progress=not quiet, checkpoint=checkpoint,
                             checkpoint_every=checkpoint_every,
