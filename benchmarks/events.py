@@ -11,10 +11,12 @@ Run: python benchmarks/events.py [--t-end 1.4e-2] [--gear5-dt 1e-8] [--repeat 2]
    the two are not separable from whole runs, whose switch count grows with their
    bead-steps), at N = 1500 and 3000 (where the front has not reached the end, the same
    work: a check of the window).
-3. Where a step's time goes: one step from the paper's state at t = 0.01 and 0.014 s
-   (dt = 1e-6 s), whole, and without its switches (the series, each contact's first
-   search and the evaluation: the work a split over threads could share); the share of
-   the switches bounds what two threads could gain.
+3. Cost against t, per bead-step and per switch, separated: one step from the paper's
+   state at t = 2, 4, 7, 10 and 14 ms (dt = 1e-6 s), whole, and without its switches
+   (the series, each contact's first search and the evaluation); the second over the
+   beads moving is the cost of a bead-step, the difference over the switches the cost of
+   a switch. The switches' share of the step bounds what two threads could gain (the
+   switches run one after another).
 """
 
 from __future__ import annotations
@@ -194,17 +196,25 @@ def main() -> None:
           "window follows the front)")
     figure("events, N = 3000 / N = 1500 run time", cost[3000] / cost[1500], "x",
            "the window: ~1")
-    print("\none step of the paper's run at dt = 1e-6 s: whole, and without its switches")
-    for t_stop in (1e-2, 1.4e-2):
+    print("\none step of the paper's run at dt = 1e-6 s, whole and without its switches "
+          "(best of 3 means of 300 steps)")
+    print(f"  {'t [s]':>7s} {'beads':>6s} {'switches':>8s} {'step [us]':>9s} "
+          f"{'no switch':>9s} {'ns/bead-step':>12s} {'us/switch':>9s} {'switches':>8s}")
+    for t_stop in (2e-3, 4e-3, 7e-3, 1e-2, 1.4e-2):
         whole, part, switches, beads = step_parts(t_stop)
         share = (whole - part) / whole
-        print(f"  t = {t_stop:g} s, {beads} beads moving, {switches} switches: "
-              f"{1e6 * whole:.1f} us, without the switches {1e6 * part:.1f} us; the "
-              f"switches {100 * share:.0f} %, so two threads sharing the rest could give "
-              f"at most {1 / (share + (1 - share) / 2):.2f}x")
+        per_switch = (whole - part) / switches if switches else math.nan
+        print(f"  {t_stop:7.3g} {beads:6d} {switches:8d} {1e6 * whole:9.1f} "
+              f"{1e6 * part:9.1f} {1e9 * part / beads:12.1f} {1e6 * per_switch:9.2f} "
+              f"{100 * share:7.0f}%")
         if t_stop == 1.4e-2:
+            figure("events, cost of a bead-step without switches (t = 0.014 s)",
+                   1e9 * part / beads, "ns", "the series, first searches, evaluation")
+            figure("events, cost of a switch (t = 0.014 s)", 1e6 * per_switch, "us",
+                   "restart of 10 beads and their searches")
             figure("events, share of a step in its switches (t = 0.014 s)", 100 * share,
-                   "%", "serial: bounds a speed-up on threads")
+                   "%", f"serial: two threads could give at most "
+                   f"{1 / (share + (1 - share) / 2):.2f}x")
 
 
 if __name__ == "__main__":
