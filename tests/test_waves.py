@@ -192,6 +192,46 @@ def test_a_precompressed_chain_without_excitation_stays_still(right):
         assert float(res.data.wall_force[-1]) == pytest.approx(F0, rel=1e-14)
 
 
+def test_sensor_beads_of_a_loaded_chain_left_alone_read_the_load():
+    chain = _precompressed("free", n=30, delta0=0.0)
+    res = gc.simulate(chain, t_end=2e-4, dt=1e-8, integrator="rk4", sample_every=2e-5,
+                      sensor_beads=[1, 14, 28])
+    assert res.data.bead_force.dims == ("t", "sensor_bead")
+    assert res.data.bead_force.attrs["units"] == "N"
+    assert list(res.data.sensor_bead.values) == [1, 14, 28]
+    assert np.abs(res.data.bead_force.values - F0).max() < 1e-13 * F0
+    assert "contact_force" not in res.data  # no contact sensors were asked for
+
+
+def test_a_sensor_bead_reads_the_mean_of_the_forces_on_its_faces(interrupt_and_resume):
+    chain = gc.Chain(n=40, **STEEL, contact=HERTZ,
+                     excitation={"kind": "striker", "velocity": 0.3})
+    common = dict(t_end=3e-4, dt=1e-8, integrator="rk4", sample_every=1e-6)
+    faces = gc.simulate(chain, sensors=[9, 10, 25], **common)
+    beads = gc.simulate(chain, sensors=[25], sensor_beads=[10], **common)
+    # the faces' forces, sampled for the sensor bead, change nothing else
+    assert np.array_equal(beads.data.u.values, faces.data.u.values)
+    assert np.array_equal(beads.data.contact_force.values, faces.data.contact_force[:, 2:])
+    f = faces.data.contact_force.values
+    assert np.array_equal(beads.data.bead_force.values[:, 0], 0.5 * (f[:, 0] + f[:, 1]))
+    assert float(beads.data.bead_force.max()) > 0.1 * float(faces.data.contact_force.max())
+    # and a checkpoint keeps them
+    run = gc.Run(sensors=[25], sensor_beads=[10], snapshots=[1e-4, 2e-4, 3e-4], **common)
+    resumed = interrupt_and_resume(chain, run, 0.5)
+    resumed.advance()
+    assert np.array_equal(resumed.result().data.bead_force.values,
+                          beads.data.bead_force.values)
+
+
+@pytest.mark.parametrize("bead", [0, 39, 40])
+def test_a_sensor_bead_needs_a_contact_on_each_face(bead):
+    chain = gc.Chain(n=40, **STEEL, contact=HERTZ,
+                     excitation={"kind": "striker", "velocity": 0.3})
+    with pytest.raises(gc.ConfigError, match=r"^invalid run.sensor_beads entry "
+                       rf"{bead}: .*allowed: bead indices in \[1, 38\]$"):
+        gc.simulate(chain, t_end=1e-5, dt=1e-8, sensor_beads=[bead], sample_every=1e-6)
+
+
 def _linear_scale(chain):
     model = chain.model()
     k2 = 1.5 * chain.law.prefactor * math.sqrt(model.static_overlap)  # p A ds^(p-1)

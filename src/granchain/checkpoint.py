@@ -220,7 +220,7 @@ def check_state(path, meta, arrays, sim) -> None:
     shapes.update(contact_t=(n_maps,), contacts=(n_maps, sim.n_contacts))
     initial = (n,) if arrays["u_initial"].size else (0,)
     shapes.update(u_initial=initial, v_initial=initial,
-                  probe_values=(n_samples, steppers.PROBE_COLUMNS + len(run.sensors)),
+                  probe_values=(n_samples, steppers.PROBE_COLUMNS + len(run.sensed_contacts)),
                   maxima=(2, n if run.record_maxima else 0), totals=(steppers.TOTALS,),
                   per_contact=(steppers.PER_CONTACT_ROWS,
                                n + 1 if sim.records_per_contact() else 0))

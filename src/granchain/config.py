@@ -802,6 +802,11 @@ class Run(_Section):
     sensors: list[int] = _f([], "contacts whose force is sampled every sample_every "
                             "(variable contact_force(t, sensor))",
                             "contact indices in [0, chain.n - 2]")
+    sensor_beads: list[int] = _f([], "beads whose force is sampled as a sensor embedded in "
+                                 "the bead reads it: the mean of the forces on its two "
+                                 "faces, (F_i-1,i + F_i,i+1) / 2 (variable "
+                                 "bead_force(t, sensor_bead))",
+                                 "bead indices in [1, chain.n - 2]")
     event_log: int = _f(1_000_000, "events integrator: the first this many contact switches "
                         "are logged (variables event_time, event_contact, event_to, "
                         "event_rate)", "integer >= 0", ge=0)
@@ -851,6 +856,17 @@ class Run(_Section):
     def n_steps(self) -> int:
         """The number of time steps, round(t_end / dt)."""
         return int(round(self.t_end / self.dt))
+
+    @property
+    def sensed_contacts(self) -> list[int]:
+        """The contacts whose force the run samples: ``sensors``, then the two faces of
+        each of ``sensor_beads`` (contacts i - 1 and i) not among them."""
+        contacts = list(self.sensors)
+        for i in self.sensor_beads:
+            for j in (i - 1, i):
+                if j not in contacts:
+                    contacts.append(j)
+        return contacts
 
 
 def _check_multiple(name: str, value: float, dt: float) -> None:
@@ -906,7 +922,7 @@ UNITS: dict[str, dict[str, str]] = {
             "front_threshold": "1", "leading_threshold": "1", "window": "",
             "window_tolerance": "1", "flush_subnormals": "", "max_energy_error": "1",
             "threads": "1", "parallel_min_beads": "1", "record_maxima": "",
-            "record_dissipation": "", "sensors": "1", "event_log": "1"},
+            "record_dissipation": "", "sensors": "1", "sensor_beads": "1", "event_log": "1"},
 }
 
 
@@ -1106,7 +1122,8 @@ def stability_limit(integrator: str) -> float:
 def check_compatible(chain: Chain, run: Run, model: ChainModel | None = None) -> None:
     """Cross-checks between chain and run: the time step against the stiffest contact
     (for laws whose stiffness grows with the overlap: at the largest overlap the
-    excitation's energy allows, see ChainModel.overlap_range), and the sensors.
+    excitation's energy allows, see ChainModel.overlap_range), and the sensors and
+    sensor beads.
 
     Args:
         chain: the chain's configuration.
@@ -1120,6 +1137,11 @@ def check_compatible(chain: Chain, run: Run, model: ChainModel | None = None) ->
         if not 0 <= j < chain.n - 1:
             raise ConfigError(f"invalid run.sensors entry {j!r}: outside the chain; allowed: "
                               f"contact indices in [0, {chain.n - 2}]")
+    for i in run.sensor_beads:
+        if not 1 <= i < chain.n - 1:
+            raise ConfigError(f"invalid run.sensor_beads entry {i!r}: not a bead with a "
+                              f"contact on each face; allowed: bead indices in "
+                              f"[1, {chain.n - 2}]")
     model = chain.model() if model is None else model
     why = INTEGRATORS[run.integrator].unsupported(model)
     if why is not None:

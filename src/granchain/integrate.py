@@ -379,7 +379,7 @@ class Simulation:
         self.inv_mass = 1.0 / self.mass
         self.stride = self.clock.step_at(run.sample_every)
         self.n_contacts = min(run.contacts_first, model.n - 1)
-        self.sensors = np.array(run.sensors, dtype=np.int64)
+        self.sensors = np.array(run.sensed_contacts, dtype=np.int64)  # sensor beads' too
         self.snapshots = Snapshots(len(set(self.clock.steps_at(run.snapshot_times))),
                                    model.n)
 

@@ -47,8 +47,10 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
             per-bead masses and radii are stored.
         initial: a user's (u0, v0) at t = 0 [m, m/s], stored so that the run can be
             rerun from its file.
-        probes: (sensors, values [sample, 1 + sensor], maxima [2, bead], dissipated
-            per contact [J] or None) of :class:`granchain._kernels.observe.Probes`.
+        probes: (sensors, values [sample, PROBE_COLUMNS + sensor], maxima [2, bead],
+            dissipated per contact [J] or None) of
+            :class:`granchain._kernels.observe.Probes`; its sensors are
+            ``run.sensed_contacts``.
         event_log: the events integrator's contact events [event, 4], or None.
 
     Returns:
@@ -118,12 +120,26 @@ def build_dataset(chain: Chain, run: Run, samples, fields, *, snaps, contacts, s
             data_vars["work"] = ("t", values[:, 1].copy(), {
                 "long_name": "work done on bead 0 by the force pulse (trapezoid in its "
                              "displacement, each step)", "units": "J"})
-        if len(sensors):
-            coords_extra["sensor"] = ("sensor", np.asarray(sensors, dtype=np.int64), {
+        column = {j: PROBE_COLUMNS + k for k, j in enumerate(sensors)}
+        if run.sensors:
+            coords_extra["sensor"] = ("sensor", np.asarray(run.sensors, dtype=np.int64), {
                 "long_name": "contact j of the sensor, between beads j and j+1",
                 "units": "1"})
-            data_vars["contact_force"] = (("t", "sensor"), values[:, PROBE_COLUMNS:].copy(), {
-                "long_name": "force of the sensor's contact (static load included; "
+            data_vars["contact_force"] = (
+                ("t", "sensor"), values[:, [column[j] for j in run.sensors]], {
+                    "long_name": "force of the sensor's contact (static load included; "
+                                 "positive: compression)", "units": "N"})
+        if run.sensor_beads:
+            coords_extra["sensor_bead"] = ("sensor_bead", np.asarray(run.sensor_beads,
+                                                                     dtype=np.int64), {
+                "long_name": "bead i of the sensor, between contacts i-1 and i",
+                "units": "1"})
+            left = values[:, [column[i - 1] for i in run.sensor_beads]]
+            right = values[:, [column[i] for i in run.sensor_beads]]
+            data_vars["bead_force"] = (("t", "sensor_bead"), 0.5 * (left + right), {
+                "long_name": "force a sensor embedded in the bead reads: the mean of the "
+                             "forces on its two faces, the force across its middle if "
+                             "each half has half its mass (static load included; "
                              "positive: compression)", "units": "N"})
     if event_log is not None:
         coords_extra["event"] = ("event", np.arange(event_log.shape[0]), {
