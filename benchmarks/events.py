@@ -50,56 +50,15 @@ def timed(chain, **run):
 @njit(cache=False)
 def step_without_switches(law, y, work, inv_mass, lo, hi, h):
     """The events step's work on every bead and contact, its switches left out: the
-    series, the quick exclusion and first search of each contact, the evaluation at the
-    step's end (a copy of those parts of events.event_step). Returns the contacts that
-    switch in the step."""
-    n = y.shape[1]
-    c = work[:ev.DEGREE + 1]
-    start = work[ev.PIECE_START_ROW]
-    kk = work[ev.STIFFNESS_ROW]
-    branch = y[2]
-    j_lo, j_hi = max(lo - 1, 0), min(hi, n - 1)
-    for j in range(j_lo, j_hi):
-        kk[j] = ev.branch_stiffness(law, j, branch[j])
-    for i in range(max(lo - 1, 0), min(hi + 1, n)):
-        c[0, i] = y[0, i]
-        start[i] = 0.0
-        if lo <= i < hi:
-            c[1, i] = y[1, i]
-        else:
-            for q in range(1, ev.DEGREE + 1):
-                c[q, i] = 0.0
-    if lo >= 1 and hi <= n - 1 and hi > lo:
-        ev._recursion_interior(c, kk, inv_mass, lo, hi)
-    else:
-        ev._recursion(c, kk, inv_mass, lo, hi, n)
-    poly = np.empty((2, ev.DEGREE + 1))
-    shifted = np.empty((3, ev.DEGREE + 1))
-    scratch = np.empty((4, 128))
-    hq = np.empty(ev.DEGREE + 1)
-    hq[0] = 1.0
-    for q in range(1, ev.DEGREE + 1):
-        hq[q] = hq[q - 1] * h
-    switching = 0
-    for j in range(j_lo, j_hi):
-        sign = 1.0 - 2.0 * branch[j]
-        bound = 0.0
-        for q in range(1, ev.DEGREE + 1):
-            bound += abs(c[q, j] - c[q, j + 1]) * hq[q]
-        if sign * (c[0, j] - c[0, j + 1]) > bound:
-            continue
-        t = ev._contact_search(c, start, j, 0.0, h, sign, False, poly, shifted, scratch)
-        if t != math.inf:
-            switching += 1
-    for i in range(lo, hi):
-        s = h - start[i]
-        u = 0.0
-        v = 0.0
-        for q in range(ev.DEGREE, 0, -1):
-            u = u * s + c[q, i]
-            v = v * s + q * c[q, i]
-        y[0, i] = u * s + c[0, i]
-        y[1, i] = v
+    series, each contact's first search, the evaluation at the step's end (the parts of
+    events.event_step before and after its switches). Returns the contacts that switch
+    in the step."""
+    ev.start_series(law, y, work, inv_mass, lo, hi)
+    j_lo, j_hi = ev.contact_range(y.shape[1], lo, hi)
+    pending = np.empty(max(j_hi - j_lo, 1), dtype=np.int64)
+    switching = ev.first_searches(y, work, lo, hi, h, pending, np.empty((2, ev.DEGREE + 1)),
+                                  np.empty((3, ev.DEGREE + 1)), np.empty((4, 128)))
+    ev.end_of_step(y, work, lo, hi, h)
     return switching
 
 

@@ -340,22 +340,29 @@ def _restart(c, start, kk, inv_mass, j, t, lo, hi, n, local, shifted):
     return a, b
 
 
-@njit(cache=True)
-def event_step(law, y, work, inv_mass, lo, hi, h, log):
-    """Advance beads [lo, hi) by one step of h [s]; returns the number of switches.
-    Each switch is logged in ``log`` (while it has room): time [s], contact, the branch
-    it switched to (+1 compressed, -1 stretched or open), the overlap's rate [m/s]."""
+@njit(cache=True, inline="always")
+def contact_range(n, lo, hi):
+    """Contacts [j_lo, j_hi): those with a bead in [lo, hi)."""
+    return max(lo - 1, 0), min(hi, n - 1)
+
+
+@njit(cache=True, inline="always")
+def _rows(y, work):
+    """The step's views: the series c[q, bead], each piece's start, each contact's next
+    switch and stiffness, and its branch."""
+    return (work[:DEGREE + 1], work[PIECE_START_ROW], work[NEXT_EVENT_ROW],
+            work[STIFFNESS_ROW], y[2])
+
+
+@njit(cache=True, inline="always")
+def start_series(law, y, work, inv_mass, lo, hi):
+    """The step's start: each contact's stiffness on its branch, and the series of every
+    bead from its state (held beads, < lo, and beads at rest, >= hi, keep theirs)."""
     n = y.shape[1]
-    c = work[:DEGREE + 1]
-    start = work[PIECE_START_ROW]
-    next_event = work[NEXT_EVENT_ROW]
-    kk = work[STIFFNESS_ROW]
-    branch = y[2]
-    j_lo = max(lo - 1, 0)
-    j_hi = min(hi, n - 1)  # contacts [j_lo, j_hi): those with a bead in [lo, hi)
+    c, start, _, kk, branch = _rows(y, work)
+    j_lo, j_hi = contact_range(n, lo, hi)
     for j in range(j_lo, j_hi):
         kk[j] = branch_stiffness(law, j, branch[j])
-    # the series of every bead: held beads (< lo) and beads at rest (>= hi) keep theirs
     for i in range(max(lo - 1, 0), min(hi + 1, n)):
         c[0, i] = y[0, i]
         start[i] = 0.0
@@ -368,13 +375,16 @@ def event_step(law, y, work, inv_mass, lo, hi, h, log):
         _recursion_interior(c, kk, inv_mass, lo, hi)
     else:
         _recursion(c, kk, inv_mass, lo, hi, n)
-    poly = np.empty((2, DEGREE + 1))
-    shifted = np.empty((3, DEGREE + 1))
-    scratch = np.empty((4, 128))
-    local = np.empty((DEGREE + 1, 2 * HALO + 4))
-    pending = np.empty(max(j_hi - j_lo, 1), dtype=np.int64)
+
+
+@njit(cache=True, inline="always")
+def first_searches(y, work, lo, hi, h, pending, poly, shifted, scratch):
+    """Each contact's first switch in the step (work's next-event row; inf: none), and
+    ``pending`` filled with the contacts that have one, in increasing order; returns
+    how many. A quick bound excludes most: they stay on their branch over the step."""
+    c, start, next_event, _, branch = _rows(y, work)
+    j_lo, j_hi = contact_range(y.shape[1], lo, hi)
     n_pending = 0
-    # the quick exclusion inline: most contacts stay on their branch over the step
     hq = np.empty(DEGREE + 1)
     hq[0] = 1.0
     for q in range(1, DEGREE + 1):
@@ -396,6 +406,43 @@ def event_step(law, y, work, inv_mass, lo, hi, h, log):
         if t != math.inf:
             pending[n_pending] = j
             n_pending += 1
+    return n_pending
+
+
+@njit(cache=True, inline="always")
+def end_of_step(y, work, lo, hi, h):
+    """Every bead at the step's end, from its last piece (and the next-event row
+    cleared: scratch, finite, as a checkpoint's rows must be)."""
+    c, start, next_event, _, _ = _rows(y, work)
+    j_lo, j_hi = contact_range(y.shape[1], lo, hi)
+    for j in range(j_lo, j_hi):
+        next_event[j] = 0.0
+    for i in range(lo, hi):
+        s = h - start[i]
+        u = 0.0
+        v = 0.0
+        for q in range(DEGREE, 0, -1):
+            u = u * s + c[q, i]
+            v = v * s + q * c[q, i]
+        y[0, i] = u * s + c[0, i]
+        y[1, i] = v
+
+
+@njit(cache=True)
+def event_step(law, y, work, inv_mass, lo, hi, h, log):
+    """Advance beads [lo, hi) by one step of h [s]; returns the number of switches.
+    Each switch is logged in ``log`` (while it has room): time [s], contact, the branch
+    it switched to (+1 compressed, -1 stretched or open), the overlap's rate [m/s]."""
+    n = y.shape[1]
+    c, start, next_event, kk, branch = _rows(y, work)
+    j_lo, j_hi = contact_range(n, lo, hi)
+    start_series(law, y, work, inv_mass, lo, hi)
+    poly = np.empty((2, DEGREE + 1))
+    shifted = np.empty((3, DEGREE + 1))
+    scratch = np.empty((4, 128))
+    local = np.empty((DEGREE + 1, 2 * HALO + 4))
+    pending = np.empty(max(j_hi - j_lo, 1), dtype=np.int64)
+    n_pending = first_searches(y, work, lo, hi, h, pending, poly, shifted, scratch)
     events = 0
     while n_pending > 0 and events < MAX_EVENTS_PER_STEP:
         k_min = 0
@@ -443,18 +490,7 @@ def event_step(law, y, work, inv_mass, lo, hi, h, log):
                         n_pending -= 1
                         pending[k] = pending[n_pending]
                         break
-    for j in range(j_lo, j_hi):
-        next_event[j] = 0.0  # (scratch; finite, as a checkpoint's rows must be)
-    # every bead at the step's end, from its last piece
-    for i in range(lo, hi):
-        s = h - start[i]
-        u = 0.0
-        v = 0.0
-        for q in range(DEGREE, 0, -1):
-            u = u * s + c[q, i]
-            v = v * s + q * c[q, i]
-        y[0, i] = u * s + c[0, i]
-        y[1, i] = v
+    end_of_step(y, work, lo, hi, h)
     work[COUNT_ROW, 0] += events
     work[COUNT_ROW, 1] += 1.0  # steps taken: the time of the next step's events
     return events
