@@ -74,6 +74,27 @@ def test_the_contact_map_and_its_absence(result):
             bare.plot_profile(t)
 
 
+def test_the_sensors_plot_draws_every_sampled_force_in_ms():
+    chain = gc.Chain(n=40, radius=5e-3, density=7850.0,
+                     contact={"law": "hertz", "young": 2e11, "poisson": 0.3},
+                     excitation={"kind": "striker", "velocity": 0.3},
+                     boundary={"right": "wall"})
+    res = gc.simulate(chain, t_end=3e-4, dt=1e-8, integrator="verlet", sample_every=1e-6,
+                      sensors=[5, 30], sensor_beads=[20])
+    ax = res.plot_sensors()
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    assert list(lines) == ["contact 5", "contact 30", "bead 20", "right wall"]
+    np.testing.assert_array_equal(lines["contact 30"].get_ydata(),
+                                  res.data.contact_force.values[:, 1])
+    np.testing.assert_array_equal(lines["bead 20"].get_ydata(),
+                                  res.data.bead_force.values[:, 0])
+    np.testing.assert_array_equal(lines["right wall"].get_xdata(), res.data.t.values * 1e3)
+    assert ax.get_xlabel() == "$t$ [ms]" and ax.get_ylabel() == "force [N]"
+    bare = gc.simulate(gc.Chain(n=50), t_end=1e-4, snapshots=[1e-4])
+    with pytest.raises(ValueError, match="no forces sampled"):
+        bare.plot_sensors()
+
+
 def test_a_notebook_shows_a_summary_table(result):
     page = result._repr_html_()
     assert page.startswith("<table>") and "completed" in page and "gear5" in page

@@ -543,11 +543,12 @@ def show(
 
 
 @app.command(help="Draw one quick look at a result: the space-time diagram of v, a "
-             "profile, the front's A(t) and L(t), the energy error or the contact map.")
+             "profile, the front's A(t) and L(t), the energy error, the contact map or "
+             "the sampled forces.")
 def plot(
     result: Annotated[Path, typer.Argument(help="Result file (NetCDF) of granchain run.")],
-    what: Annotated[str, typer.Option("--what", help="spacetime, profile, front, energy or "
-                                      "contacts.")] = "spacetime",
+    what: Annotated[str, typer.Option("--what", help="spacetime, profile, front, energy, "
+                                      "contacts or sensors.")] = "spacetime",
     out: Annotated[Path, typer.Option("--out", "-o", help="Figure file (png, pdf, svg).")]
     = Path("granchain.png"),
     t: Annotated[float | None, typer.Option("--t", help="Profile: the snapshot nearest "

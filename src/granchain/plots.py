@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 #: what ``granchain plot --what`` draws, and the function that draws it
-QUICK_LOOKS = ("spacetime", "profile", "front", "energy", "contacts")
+QUICK_LOOKS = ("spacetime", "profile", "front", "energy", "contacts", "sensors")
 
 
 def _axes(ax, width=6.0, height=3.8):
@@ -195,6 +195,41 @@ def contacts(result, ax=None, until: float | None = None):
     return ax
 
 
+def sensors(result, ax=None):
+    """The forces the run sampled against time: each contact sensor's
+    (``contact_force``), each sensor bead's (``bead_force``) and a right wall's
+    (``wall_force``), static load included.
+
+    Args:
+        result: a :class:`~granchain.result.Result` with sensors (``run.sensors``,
+            ``run.sensor_beads``) or a right wall.
+        ax: the Axes to draw on (None: a new figure).
+
+    Returns:
+        The Axes.
+    """
+    d = result.data
+    traces = []
+    if "contact_force" in d:
+        traces += [(f"contact {int(j)}", d.contact_force.values[:, k], "-")
+                   for k, j in enumerate(d.sensor.values)]
+    if "bead_force" in d:
+        traces += [(f"bead {int(i)}", d.bead_force.values[:, k], "--")
+                   for k, i in enumerate(d.sensor_bead.values)]
+    if "wall_force" in d:
+        traces.append(("right wall", d.wall_force.values, ":"))
+    _need(bool(traces), "no forces sampled: the run had no run.sensors, run.sensor_beads or "
+          "right wall")
+    ax = _axes(ax)
+    t = d.t.values * 1e3
+    for label, force, style in traces:
+        ax.plot(t, force, style, lw=0.9, label=label)
+    ax.set_xlabel("$t$ [ms]")
+    ax.set_ylabel("force [N]")
+    ax.legend(loc="best", fontsize="small", ncols=2 if len(traces) > 4 else 1)
+    return ax
+
+
 def draw(result, what: str, **options):
     """One quick look by name (what ``granchain plot --what`` draws).
 
@@ -207,6 +242,6 @@ def draw(result, what: str, **options):
         The Axes it drew on.
     """
     looks = {"spacetime": spacetime, "profile": profile, "front": front,
-             "energy": energy, "contacts": contacts}
+             "energy": energy, "contacts": contacts, "sensors": sensors}
     _need(what in looks, f"invalid --what {what!r}: one of {', '.join(QUICK_LOOKS)}")
     return looks[what](result, **options)

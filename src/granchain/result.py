@@ -484,6 +484,20 @@ class Result:
 
         return plots.contacts(self, ax)
 
+    def plot_sensors(self, ax=None):
+        """The sampled forces against time [N]: the contact sensors, the sensor beads
+        and a right wall (needs ``run.sensors``, ``run.sensor_beads`` or a right wall).
+
+        Args:
+            ax: the matplotlib Axes to draw in (None: a new figure's).
+
+        Returns:
+            The matplotlib Axes drawn in.
+        """
+        from . import plots
+
+        return plots.sensors(self, ax)
+
     def __eq__(self, other) -> bool:
         """Identical datasets, attributes included (the creation time, the wall times)."""
         return isinstance(other, Result) and self.data.identical(other.data)
