@@ -369,3 +369,17 @@ def test_set_reaches_a_key_of_a_sub_table():
     assert cfg.chain.disorder.seed == 4 and cfg.chain.disorder.spread == 0.05
     with pytest.raises(ConfigError, match="'chain.disorder' is not a table"):
         load_config(None, ["chain.disorder=3", "chain.disorder.seed=4"])
+
+
+def test_set_reaches_an_entry_of_the_cell():
+    cell = ["chain.pattern=[{density = 7850}, {density = 2700}]"]
+    cfg = load_config(None, cell + ["chain.pattern[1].density=5000"])
+    assert [b.density for b in cfg.chain.pattern] == [7850.0, 5000.0]
+    cfg = load_config(None, cell + ["chain.pattern[0]={mass = 1e-3}",
+                                    "chain.pattern[1]={mass = 2e-3}"])
+    assert [b.mass for b in cfg.chain.pattern] == [1e-3, 2e-3]
+    for bad, match in (("chain.pattern[2].density=1", r"'chain.pattern' has no entry 2 \(it "
+                        r"has 2 entries; entries count from 0\)"),
+                       ("chain.taper[0].x=1", "'chain.taper' has no entry 0")):
+        with pytest.raises(ConfigError, match=match):
+            load_config(None, cell + [bad])

@@ -47,6 +47,36 @@ def test_grid_times_points_expansion_and_validation():
             parse_sweep(bad)
 
 
+CELL_SWEEP = """
+[chain]
+n = 40
+pattern = [{ density = 1900 }, { density = 950 }]
+[run]
+t_end = 2e-4
+integrator = "verlet"
+[sweep]
+grid = {"chain.pattern[1].density" = [950.0, 475.0]}
+"""
+
+
+def test_a_sweep_reaches_an_entry_of_the_cell(cluster, tmp_path):
+    spec = parse_sweep(CELL_SWEEP)
+    assert spec.swept == ["chain.pattern[1].density"]
+    store = tmp_path / "cell.zarr"
+    assert run_sweep(spec, store, scheduler=cluster.scheduler_address, progress=False,
+                     log=lambda m: None) == {"done": 2, "failed": 0}
+    ds = open_sweep(store)
+    axis = ds.chain_pattern_1_density
+    assert list(axis.values) == [950.0, 475.0] and axis.attrs["units"] == "kg m-3"
+    for i, point in enumerate(spec.points):
+        assert ds.front_speed.values[i] == run_point(spec.base, point)["front_speed"]
+    assert ds.front_speed.values[1] != ds.front_speed.values[0]  # lighter beads: faster
+    for bad, match in (("pattern[2].density", "has no entry 2"),
+                       ("pattern[1].densty", "densty"), ("taper[0].density", "chain.taper")):
+        with pytest.raises(ConfigError, match=match):
+            parse_sweep(CELL_SWEEP.replace("pattern[1].density", bad))
+
+
 def test_store_holds_every_point_equal_to_a_serial_run_and_resume_runs_only_missing(
         cluster, tmp_path):
     spec = parse_sweep(SWEEP)

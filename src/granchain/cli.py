@@ -91,7 +91,8 @@ k=1e7 N/m, delta0=5e-4 m, no tension (r=0), gear5 with dt=1e-8 s up to t_end=1.4
 
 CONFIG is a TOML file with the tables [chain], [contact], [excitation], [boundary] and
 [run]; every key, with its default, SI unit and allowed values, is listed below.
---set section.key=value overrides any of them.
+--set section.key=value overrides any of them (chain.disorder.seed=3 a key of a
+sub-table, chain.pattern[1].density=2700 one of entry 1 of the cell).
 
 \b
 {_parameter_table()}

@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 import json
 import math
+import re
 import sys
 import tomllib
 import warnings
@@ -997,6 +998,9 @@ def parse_value(text: str) -> Any:
 def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
     """Apply ``--set`` overrides to a configuration.
 
+    A key may reach into a sub-table (``chain.disorder.seed``) or an entry of a list of
+    tables (``chain.pattern[1].density``: the second bead of the cell).
+
     Args:
         data: the configuration as a dictionary of sections (left unchanged).
         overrides: ``section.key=value`` strings, the value read by :func:`parse_value`.
@@ -1005,7 +1009,8 @@ def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any
         A copy of ``data`` with the overrides applied.
 
     Raises:
-        ConfigError: one line, for a string that is not ``section.key=value``.
+        ConfigError: one line, for a string that is not ``section.key=value``, or a key
+            that reaches into a value that is not a table or an entry that is not there.
     """
     out = {k: dict(v) if isinstance(v, dict) else v for k, v in data.items()}
     for item in overrides:
@@ -1023,17 +1028,48 @@ def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any
                               "section")
         table = out[section]
         *parents, leaf = name.split(".")  # chain.disorder.seed: a key of a sub-table
+        where = section
         for parent in parents:
+            entry = _ENTRY.fullmatch(parent)  # chain.pattern[1].density: a cell's entry
+            if entry is not None:
+                table, where = _list_entry(table, entry, where, item)
+                continue
+            where += "." + parent
             inner = table.get(parent)
             if inner is None:
                 inner = {}
             if not isinstance(inner, dict):
                 raise ConfigError(f"invalid --set '{shorten(item)}': "
-                                  f"'{shorten(section + '.' + parent)}' is not a table")
+                                  f"'{shorten(where)}' is not a table")
             table[parent] = inner = dict(inner)
             table = inner
-        table[leaf] = parse_value(text.strip())
+        entry = _ENTRY.fullmatch(leaf)
+        if entry is not None:  # chain.pattern[1] = {radius = ..., ...}: a whole entry
+            name, index = entry.group(1), int(entry.group(2))
+            _list_entry(table, entry, where, item)
+            table[name][index] = parse_value(text.strip())
+        else:
+            table[leaf] = parse_value(text.strip())
     return out
+
+
+_ENTRY = re.compile(r"(\w+)\[(\d+)\]")
+
+
+def _list_entry(table: dict, entry: re.Match, where: str, item: str):
+    """(a copy of entry ``name[index]`` of ``table``, its dotted name), the list copied
+    into ``table`` so that the caller's data are left unchanged."""
+    name, index = entry.group(1), int(entry.group(2))
+    where += "." + name
+    items = table.get(name)
+    if not isinstance(items, list) or not index < len(items) \
+            or not isinstance(items[index], dict):
+        count = (f"{len(items)} entries" if isinstance(items, list) else
+                 "none" if items is None else "a value that is not a list of tables")
+        raise ConfigError(f"invalid --set '{shorten(item)}': '{shorten(where)}' has no "
+                          f"entry {index} (it has {count}; entries count from 0)")
+    table[name] = items = [dict(x) if isinstance(x, dict) else x for x in items]
+    return items[index], f"{where}[{index}]"
 
 
 def config_from_dict(data: dict[str, Any]) -> Config:

@@ -31,6 +31,7 @@ import hashlib
 import itertools
 import json
 import math
+import re
 import sys
 import time
 from dataclasses import dataclass, field
@@ -40,7 +41,15 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
-from .config import SECTIONS, UNITS, apply_overrides, config_from_dict, parse_toml, shown
+from .config import (
+    CELL_UNITS,
+    SECTIONS,
+    UNITS,
+    apply_overrides,
+    config_from_dict,
+    parse_toml,
+    shown,
+)
 from .errors import ConfigError
 
 #: name -> (long_name, units) of the scalars kept for every point
@@ -90,18 +99,25 @@ class SweepSpec:
         return [k for k in self.swept if k != SEED_KEY]
 
 
+_CELL_KEY = re.compile(r"chain\.pattern\[(\d+)\]\.(\w+)")
+
+
 def _check_key(key: str) -> None:
     from .config import CHAIN_TABLES
 
     section, dot, name = key.partition(".")
     table, _, sub = name.partition(".")
+    cell = _CELL_KEY.fullmatch(key)
     known = section in SECTIONS and table in SECTIONS[section].model_fields and (
         not sub or (section == "chain" and table == "disorder"
                     and sub in CHAIN_TABLES["disorder"].model_fields))
+    if cell is not None:
+        known = cell.group(2) in CHAIN_TABLES["pattern"].model_fields
     if not dot or not known:
         raise ConfigError(f"invalid sweep parameter '{key}': expected section.key with "
                           f"section in {', '.join(SECTIONS)} and a known key (or "
-                          "chain.disorder.KEY)")
+                          "chain.disorder.KEY, or chain.pattern[K].KEY for entry K of the "
+                          "cell)")
 
 
 def _seeds(value) -> list[int]:
@@ -340,7 +356,8 @@ def auto_batch(n_points: int, n_workers: int) -> int:
 
 
 def _coordinate_name(key: str) -> str:
-    return key.replace(".", "_")
+    # chain.pattern[1].density -> chain_pattern_1_density
+    return key.replace(".", "_").replace("[", "_").replace("]", "")
 
 
 def _template(spec: SweepSpec, first: dict | None):
@@ -361,6 +378,9 @@ def _template(spec: SweepSpec, first: dict | None):
             arr = np.array([v if isinstance(v, str) else json.dumps(v) for v in values])
         section, _, name = key.partition(".")
         units = UNITS.get(section, {}).get(name, "") if "." not in name else "1"
+        cell = _CELL_KEY.fullmatch(key)
+        if cell is not None:
+            units = CELL_UNITS.get(cell.group(2), "1")
         coords[_coordinate_name(key)] = ("point", arr, {"long_name": key, "units": units}
                                          if units else {"long_name": key})
     if first is not None and "series" in first:
