@@ -90,6 +90,7 @@ def test_the_sensors_plot_draws_every_sampled_force_in_ms():
                                   res.data.bead_force.values[:, 0])
     np.testing.assert_array_equal(lines["right wall"].get_xdata(), res.data.t.values * 1e3)
     assert ax.get_xlabel() == "$t$ [ms]" and ax.get_ylabel() == "force [N]"
+    assert dict(res.overview())["forces sampled"] == "contacts 5, 30; beads 20; right wall"
     bare = gc.simulate(gc.Chain(n=50), t_end=1e-4, snapshots=[1e-4])
     with pytest.raises(ValueError, match="no forces sampled"):
         bare.plot_sensors()

@@ -387,6 +387,13 @@ class Result:
                       f"{summary['front_width']} beads"),
             ("max energy error", f"{summary['max_energy_error']:.3g} (relative)"),
         ]
+        sampled = [f"contacts {', '.join(str(int(j)) for j in d.sensor.values)}"
+                   if "sensor" in d.coords else "",
+                   f"beads {', '.join(str(int(i)) for i in d.sensor_bead.values)}"
+                   if "sensor_bead" in d.coords else "",
+                   "right wall" if "wall_force" in d else ""]
+        if any(sampled):
+            rows.append(("forces sampled", "; ".join(x for x in sampled if x)))
         if "dissipated" in d:
             rows.append(("dissipated", f"{float(d.dissipated[-1]):.6g} J"))
         if "contact_switches" in diag:
