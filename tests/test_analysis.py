@@ -115,6 +115,8 @@ def test_peak_checks_say_why_a_peak_is_not_confirmed():
     gone = other[:2]  # no peak near the third one at all
     assert "no peak within 1 bead" in an.check_peaks(peaks, gone)[2].reason
     assert an.check_peaks(peaks, [])[0].reason == "no peak at all at dt/2"
+    named = an.check_peaks(peaks, other, other="dt = 1e-06 s")[2].reason  # the run compared
+    assert named == checks[2].reason.replace("dt/2", "dt = 1e-06 s") != checks[2].reason
     assert all(isinstance(c.peak.index, int) for c in checks)  # JSON: bead numbers
 
 

@@ -61,6 +61,14 @@ def test_reproduce_quick_writes_every_figure_the_summary_and_the_report(tmp_path
     lyap = events["lyapunov"]
     assert lyap["exponent"] > 2 * lyap["stat"] + lyap["sys"] > 0
     assert "every contact switch located" in html
+    # fig_peaks_events marks the next peaks too, and the text says why the first is out
+    # (at quick size the chaos has not reached the peaks yet: every one agrees)
+    finest = min(r["dt_s"] for r in events["by_dt"])
+    raw = next(r["raw"] for r in events["by_dt"] if r["dt_s"] == finest)
+    assert len(events["next"]) == min(raw - events["counted"], 3)
+    assert all(p["reason"] for p in events["next"])
+    assert (f"next visible peak (bead {events['next'][0]['bead']}) is not counted" in html
+            if events["next"] else "Every peak this run shows agrees" in html)
     # a second run reuses every finished simulation
     p2 = subprocess.run([sys.executable, "-m", "granchain.cli", "reproduce", "--out", str(out),
                          "--quick"], capture_output=True, text=True, timeout=600)

@@ -117,7 +117,7 @@ class PeakCheck:
 
 
 def check_peaks(peaks_a, peaks_b, position_tol: int = POSITION_TOL,
-                amplitude_tol: float = AMPLITUDE_TOL) -> list[PeakCheck]:
+                amplitude_tol: float = AMPLITUDE_TOL, other: str = "dt/2") -> list[PeakCheck]:
     """Every peak of one run with the verdict of :func:`matching_peaks`, and why.
 
     Args:
@@ -125,6 +125,7 @@ def check_peaks(peaks_a, peaks_b, position_tol: int = POSITION_TOL,
         peaks_b: the second run's.
         position_tol: the largest difference of their fastest beads [beads].
         amplitude_tol: the largest relative difference of their amplitudes.
+        other: how the reasons name the second run.
 
     Returns:
         A :class:`PeakCheck` per peak of ``peaks_a``: confirmed or not, and when not,
@@ -144,12 +145,12 @@ def check_peaks(peaks_a, peaks_b, position_tol: int = POSITION_TOL,
             q = min(near, key=lambda q: abs(q.amplitude - p.amplitude))
             change = (q.amplitude - p.amplitude) / abs(q.amplitude)
             reason = (f"amplitude differs by {change:+.1%} (> {amplitude_tol:.0%}) at "
-                      f"dt/2")
+                      f"{other}")
             checks.append(PeakCheck(p, q, False, reason))
         elif nearest is None:
-            checks.append(PeakCheck(p, None, False, "no peak at all at dt/2"))
+            checks.append(PeakCheck(p, None, False, f"no peak at all at {other}"))
         else:
-            reason = (f"no peak within {position_tol} bead at dt/2 (nearest "
+            reason = (f"no peak within {position_tol} bead at {other} (nearest "
                       f"{nearest.index - p.index:+d} beads)")
             checks.append(PeakCheck(p, nearest, False, reason))
     return checks

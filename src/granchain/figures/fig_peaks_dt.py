@@ -7,8 +7,9 @@ NAME = "fig_peaks_dt"
 CAPTION = ("Secondary peaks at the final time against the time step: every forward-moving "
            "run above 1% of the front amplitude (raw), those confirmed by the run at dt/2, "
            "and those counted (confirmed, as is every peak between them and the front). The "
-           "dotted line is the paper's statement: five peaks at dt = 1e-8 s and one more for "
-           "each tenfold smaller dt.")
+           "dotted line is the paper's five peaks at dt = 1e-8 s and its 'decreasing of "
+           "one order of magnitude the resolution allows us to observe another peak', read "
+           "as one more peak per decade of dt.")
 
 
 def make(results, summary, plan):

@@ -9,7 +9,8 @@ NUMBERED = 12  # counted peaks numbered in the top panel (the rest marked)
 CAPTION = ("Secondary peaks with every contact switch located (events integrator). Top: "
            "the velocities behind the front at the final time at the two finest dt (a "
            "decade apart) and with fixed-step gear5 at 1e-8 s; the counted peaks are "
-           "numbered (beyond the twelfth, marked). Middle: peaks counted from the front "
+           "numbered (beyond the twelfth, marked), and the next ones crossed (the text "
+           "says why they are not counted). Middle: peaks counted from the front "
            "against dt, for the events integrator (against its finest dt) and for gear5 "
            "(against dt/2). Bottom: the finite-time Lyapunov exponent of each "
            "renormalisation interval behind the front, and its mean (the band: stat and "
@@ -27,7 +28,8 @@ def make(results, summary, plan):
     front = int(np.argmax(v))
     beads = fine.bead.values
     resolved = e["resolved"]
-    lo = max(0, min([front - 300] + [p["bead"] - 40 for p in resolved]))
+    beyond = e.get("next", [])  # the next peaks, not counted (each with its reason)
+    lo = max(0, min([front - 300] + [p["bead"] - 40 for p in resolved + beyond[:1]]))
     sl = slice(lo, min(beads.size, front + 15))
     top.plot(beads[sl], gear.v.values[-1][sl], color="tab:blue", lw=0.8,
              label=f"gear5, $\\Delta t$ = {plan.dt:g} s")
@@ -44,6 +46,12 @@ def make(results, summary, plan):
                  [min(p["amplitude_m_per_s"], 2.2) + 0.15 for p in rest], "v",
                  color="tab:red", ms=3, ls="none",
                  label=f"counted peaks {NUMBERED + 1} to {len(resolved)}")
+    shown = [p for p in beyond if p["bead"] >= lo]
+    if shown:
+        top.plot([p["bead"] for p in shown],
+                 [min(p["amplitude_m_per_s"], 2.2) + 0.15 for p in shown], "x",
+                 color="0.3", ms=5, ls="none",
+                 label="the next peaks, not counted (see the text)")
     top.axhline(0, color="0.6", lw=0.5)
     top.set_ylim(-0.6, 2.5)
     top.set_xlabel("bead $i$")

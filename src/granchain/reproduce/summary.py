@@ -429,9 +429,11 @@ def events_peaks(results: dict, plan: Plan, lyapunov=None,
     runs = {d: results[events_run_name(d)] for d in dts}
     peaks_at = {d: _peaks(r)[1] for d, r in runs.items()}
     rows = []
+    checks_at = {}
     for d in dts:
         other = decade if d == finest else finest
-        checks = an.check_peaks(peaks_at[d], peaks_at[other])
+        checks = checks_at[d] = an.check_peaks(peaks_at[d], peaks_at[other],
+                                               other=f"dt = {other:g} s")
         agreed = [c.peak for c in checks if c.agreed]
         shared, t_split = _leading_agreement(runs[d].data, runs[other].data)
         rows.append({"dt_s": d, "compared_with_dt_s": other, "raw": len(peaks_at[d]),
@@ -461,8 +463,12 @@ def events_peaks(results: dict, plan: Plan, lyapunov=None,
                       p.amplitude, "width_beads": p.width,
                       "speed_m_per_s": speeds[i] if i < len(speeds) else None}
                      for i, p in enumerate(peaks[:counted])],
-        "next": [{"bead": p.index, "amplitude_m_per_s": p.amplitude}
-                 for p in peaks[counted:counted + PEAKS_SHOWN_BEYOND]],
+        "next": [{"bead": c.peak.index, "amplitude_m_per_s": c.peak.amplitude,
+                  "agreed": c.agreed,
+                  "reason": c.reason if not c.agreed
+                  else (f"agrees at dt = {decade:g} s, but a peak nearer the front does "
+                        "not: the count stops at the first that does not")}
+                 for c in checks_at[finest][counted:counted + PEAKS_SHOWN_BEYOND]],
     }
     omega = math.sqrt(results["main"].chain.stiffness / results["main"].chain.mass)
     lyap_text = ""
@@ -500,11 +506,13 @@ def events_peaks(results: dict, plan: Plan, lyapunov=None,
                 f"{fine_row['switches_shared']} switches, to t = "
                 f"{fine_row['switches_agree_until_s'] * 1e3:.2f} ms; the totals then differ "
                 f"({fine_row['switches']} and {decade_row['switches']}).")
+    why = (f" The next visible peak (bead {out['next'][0]['bead']}) is not counted: "
+           f"{out['next'][0]['reason']}." if out["next"] else "")
     note = (f"secondary peaks with every contact switch located: {counted} peaks agree "
             f"from the front between dt = {finest:g} s and {decade:g} s (energy errors "
             f"{fine_row['energy_error']:.1e} and {decade_row['energy_error']:.1e}; "
             f"fixed-step gear5 at {plan.dt:g} s counts {fixed_step_count} against dt/2), "
-            f"and {with_gear5} of them agree with gear5 at dt = {plan.dt:g} s. "
+            f"and {with_gear5} of them agree with gear5 at dt = {plan.dt:g} s.{why} "
             f"{logs}{lyap_text}")
     return out, note
 
