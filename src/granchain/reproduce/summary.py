@@ -374,9 +374,7 @@ def secondary_peaks(results: dict, plan: Plan) -> tuple[dict, str | None]:
     }
     counts = ", ".join(f"{r['agreed_from_front']} at dt = {r['dt_s']:g} s" for r in by_dt)
     with_verlet = out["ours"]["agreed_with_verlet_from_front"]
-    first_out = next((c for c in checked if not c["counted"]), None)
-    why = (f" The next visible peak (bead {first_out['bead']}) is not counted: "
-           f"{first_out['reason']}." if first_out else "")
+    why = _why_not_counted(next((c for c in checked if not c["counted"]), None))
     note = (f"secondary peaks: {n_resolved} peaks behind the front are counted at dt = "
             f"{plan.dt:g} s (confirmed by dt/2), {with_verlet} agree between gear5 and "
             f"verlet (the paper saw five at dt = 1e-8 s).{why} Against dt: {counts}. "
@@ -387,6 +385,13 @@ def secondary_peaks(results: dict, plan: Plan) -> tuple[dict, str | None]:
             "(tests/test_physics.py), so that region is sensitive to every rounding: the "
             "'numerical noise' of the paper.")
     return out, note
+
+
+def _why_not_counted(peak: dict | None) -> str:
+    """The report's sentence on the first visible peak beyond the counted ones."""
+    if peak is None:
+        return ""
+    return f" The next visible peak (bead {peak['bead']}) is not counted: {peak['reason']}."
 
 
 EVENTS_DEFINITION = (
@@ -506,8 +511,7 @@ def events_peaks(results: dict, plan: Plan, lyapunov=None,
                 f"{fine_row['switches_shared']} switches, to t = "
                 f"{fine_row['switches_agree_until_s'] * 1e3:.2f} ms; the totals then differ "
                 f"({fine_row['switches']} and {decade_row['switches']}).")
-    why = (f" The next visible peak (bead {out['next'][0]['bead']}) is not counted: "
-           f"{out['next'][0]['reason']}." if out["next"] else "")
+    why = _why_not_counted(out["next"][0] if out["next"] else None)
     note = (f"secondary peaks with every contact switch located: {counted} peaks agree "
             f"from the front between dt = {finest:g} s and {decade:g} s (energy errors "
             f"{fine_row['energy_error']:.1e} and {decade_row['energy_error']:.1e}; "
