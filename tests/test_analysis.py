@@ -46,6 +46,25 @@ def test_front_speeds_of_a_front_moving_at_a_known_speed():
     assert fitted == pytest.approx(speed, rel=1e-10)
 
 
+def test_a_stepping_front_speed_gets_an_uncertainty_that_covers_its_windows():
+    # a front at whole beads approaching its speed as t^(-2/3), as the paper's does: the
+    # least-squares error is far below how much the window moves the speed; the
+    # bootstrap's stat is not, and sys covers each listed window by definition
+    t = np.arange(1e-3, 1.4e-2, 1e-7)
+    x = 1000.0 * t + 0.5 * t ** (1 / 3)  # [m]; dx/dt = 1000 + t^(-2/3) / 6
+    idx = np.floor(x / 1e-2).astype(int)
+    res = fake_result(t=("t", t), front_index=("t", idx))
+    windows = {"later start": (3e-3, 1.4e-2), "earlier end": (1e-3, 7e-3)}
+    choices = {name: an.front_speed_fit(res, w)[0] for name, w in windows.items()}
+    u = an.front_speed_with_uncertainty(res, choices, (1e-3, 1.4e-2))
+    ols = an.front_speed_fit(res, (1e-3, 1.4e-2))[1]
+    assert u.value == an.front_speed_fit(res, (1e-3, 1.4e-2))[0]
+    spread = max(choices.values()) - min(choices.values())
+    assert ols < 0.01 * spread and u.stat > 0.1 * spread  # the residuals' correlation
+    assert all(abs(v - u.value) <= u.sys for v in choices.values())
+    assert u.n_points == np.sum(t <= 1.4e-2) and u.block > 1000  # about 3 ms of samples
+
+
 def test_collapse_finds_the_speed_of_a_self_similar_pulse():
     V, alpha = 1001.5, 0.17
     times = np.array([3e-3, 6e-3, 9e-3, 1.2e-2])

@@ -21,7 +21,10 @@ def test_reproduce_quick_writes_every_figure_the_summary_and_the_report(tmp_path
     for key in ("alpha", "beta", "v_f"):
         assert {"paper", "ours", "unit", "stderr"} <= set(summary[key])
     for entry in summary["front_speed"].values():
-        assert {"paper", "ours", "unit"} <= set(entry)
+        assert {"paper", "ours", "unit", "resolution", "line_fit"} <= set(entry)
+        fit = entry["line_fit"]  # the stated uncertainty covers its listed choices
+        assert fit["sys_by_choice"] and fit["stat"] > fit["ols_stderr"]
+        assert all(abs(v - fit["ours"]) <= fit["sys"] for v in fit["sys_by_choice"].values())
     html = (out / "report.html").read_text()
     for n in range(1, 8):
         assert (out / "figures" / f"fig{n}.png").stat().st_size > 5000

@@ -38,6 +38,7 @@ from .uncertainty import (  # noqa: F401
                      Uncertain,
                      block_bootstrap_slope,
                      exponent_with_uncertainty,
+                     front_speed_with_uncertainty,
                      integrated_autocorrelation_time,
                      systematic,
 )

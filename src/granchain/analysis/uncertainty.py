@@ -189,3 +189,36 @@ def exponent_with_uncertainty(result, quantity: str, choices: dict[str, float],
         value = width_growth(result, window).exponent
     stat, block, n = exponent_stat(result, quantity, window)
     return Uncertain(value, stat, systematic(value, choices), dict(choices), block, n)
+
+
+def front_speed_with_uncertainty(result, choices: dict[str, float], window=None,
+                                 series: str = "front_index") -> Uncertain:
+    """The line-fit front speed with its statistical and systematic uncertainty.
+
+    The front's position steps by whole beads and bends as the speed approaches its
+    limit, so its residuals about a line stay correlated for a long time (about 1 ms on
+    the paper's run): the bootstrap's ``stat`` says how well the line is determined, the
+    ``sys`` of the choices how much the window (or an integrator, a dt) moves it.
+
+    Args:
+        result: a :class:`~granchain.Result` with ``series`` sampled.
+        choices: each analysis choice's name and the speed it gives [m/s] (computed by
+            the caller: another window, integrator or dt).
+        window: (t_start, t_end) [s] of the fit (None: the default window).
+        series: "front_index" (the fastest bead) or "front_centroid".
+
+    Returns:
+        An :class:`Uncertain` [m/s]: the speed of
+        :func:`~granchain.analysis.fronts.front_speed_fit`, its block-bootstrap ``stat``
+        and the ``sys`` of ``choices``.
+    """
+    from .fronts import default_window, front_speed_fit
+
+    value = front_speed_fit(result, window, series)[0]
+    lo, hi = window or default_window(result)
+    t = result.data.t.values
+    sel = (t >= lo) & (t <= hi)
+    x = result.data[series].values[sel].astype(np.float64) * 2.0 * result.chain.radius
+    stat, block = block_bootstrap_slope(t[sel], x)
+    return Uncertain(value, stat, systematic(value, choices), dict(choices), block,
+                     int(sel.sum()))

@@ -42,10 +42,16 @@ def main_table(s: dict) -> str:
                           _fmt(e["ours"], 6), _compare(e["paper"], e["ours"]), e["unit"],
                           "c_s = 2R sqrt(k/m)"]))
     for k, e in s["front_speed"].items():
-        rows.append(_row([f"front speed, k = {k} N/m", _fmt(e["paper"], 5), _fmt(e["ours"], 6),
+        fit = e["line_fit"]
+        rows.append(_row([f"front speed, k = {k} N/m", _fmt(e["paper"], 5),
+                          f"{_fmt(e['ours'], 6)} +- {e['resolution']:.2g} (one bead)",
                           _compare(e["paper"], e["ours"]), e["unit"],
-                          f"{html.escape(e['method'])}; line fit {e['fitted']:.2f} +- "
-                          f"{e['stderr']:.2g}; ours/c_s = {e['ratio_to_sound_speed']:.5f}"]))
+                          f"{html.escape(e['method'])}; line fit over "
+                          f"[{fit['window_s'][0]:.3g}, {fit['window_s'][1]:.3g}] s "
+                          f"{fit['ours']:.2f} +- {fit['stat']:.2g} (stat) +- "
+                          f"{fit['sys']:.2g} (sys) (least-squares stderr "
+                          f"{fit['ols_stderr']:.1g} ignores the correlation); ours/c_s = "
+                          f"{e['ratio_to_sound_speed']:.5f}"]))
     for key, label in (("alpha", "alpha (A ~ t^-alpha)"), ("beta", "beta (L ~ t^beta)")):
         e = s[key]
         rows.append(_row([label, _fmt(e["paper"]),
@@ -251,7 +257,7 @@ def write(out: Path, summary: dict, notes: list[str], figures: list[tuple[str, s
              f"dt = {summary['plan']['dt_s']:g} s. Every number below was computed by this "
              "run; the paper's values are quoted.</p>",
              "<h2>The paper's numbers beside ours</h2>", main_table(summary),
-             f"<p>Uncertainties of alpha and beta: "
+             f"<p>Uncertainties of alpha, beta and the front speeds: "
              f"{html.escape(summary['alpha']['uncertainty_definition'])}.</p>"]
     if notes:
         parts.append("<h3>Where we differ</h3>")

@@ -72,9 +72,11 @@ UNCERTAINTY_DEFINITION = (
     "points (blocks of twice the residuals' integrated autocorrelation time); sys: the "
     "largest change of the value under the choices in sys_by_choice (fit window start "
     "t_end/50 and t_end/5 against t_end/14, t_end halved (window [t_end/28, t_end/2]), "
-    "integrators verlet and "
-    "rk4, the other dt of the run set, and for beta the width threshold, applied as the "
-    "shift it causes in the snapshot estimate)")
+    "and for the main run integrators verlet and rk4 and the other dt of the run set; "
+    "for beta also the width threshold, applied as the shift it causes in the snapshot "
+    "estimate). The same holds for the front speeds' line fits (the windows of each "
+    "run); the speed between two front maxima is known to one bead over their time "
+    "apart (the fastest bead is within half a bead of the profile's maximum)")
 
 
 BY_THRESHOLD_DEFINITION = (
@@ -95,24 +97,35 @@ def _beta_by_threshold(central: float, by_threshold, threshold: float) -> dict:
     return out
 
 
+def _choices(plan: Plan, results: dict, value, result=None) -> dict[str, float]:
+    """``value(result, window)`` under each analysis choice (see UNCERTAINTY_DEFINITION):
+    the fit window and t_end of ``result`` (None: the main run) and, for the main run,
+    the other integrators and dt."""
+    main = results["main"]
+    result = main if result is None else result
+    t_end = float(result.data.t[-1])
+    choices = {"window start t_end/50": value(result, (t_end / 50, t_end)),
+               "window start t_end/5": value(result, (t_end / 5, t_end)),
+               "t_end/2 (window [t_end/28, t_end/2])": value(result,
+                                                             (t_end / 28, t_end / 2))}
+    if result is not main:
+        return choices
+    for name in ("main_verlet", "main_rk4"):
+        choices[f"integrator {name[5:]}"] = value(results[name], None)
+    for dt in sorted({d for pdt in plan.peak_dts for d in (pdt, pdt / 2)} - {plan.dt}):
+        choices[f"dt = {dt:g} s"] = value(results[peaks_run_name(plan, dt)], None)
+    return choices
+
+
 def _analysis_choices(plan: Plan, results: dict, key: str, central: float, by_threshold,
                       threshold: float) -> dict[str, float]:
     """The value of alpha or beta under each analysis choice (see UNCERTAINTY_DEFINITION)."""
-    main = results["main"]
-    t_end = float(main.data.t[-1])
-
-    def value(result, window=None):
+    def value(result, window):
         if key == "alpha":
             return -an.amplitude_decay(result, window).exponent
         return an.width_growth(result, window).exponent
 
-    choices = {"window start t_end/50": value(main, (t_end / 50, t_end)),
-               "window start t_end/5": value(main, (t_end / 5, t_end)),
-               "t_end/2 (window [t_end/28, t_end/2])": value(main, (t_end / 28, t_end / 2))}
-    for name in ("main_verlet", "main_rk4"):
-        choices[f"integrator {name[5:]}"] = value(results[name])
-    for dt in sorted({d for pdt in plan.peak_dts for d in (pdt, pdt / 2)} - {plan.dt}):
-        choices[f"dt = {dt:g} s"] = value(results[peaks_run_name(plan, dt)])
+    choices = _choices(plan, results, value)
     if key == "beta":
         reference = by_threshold.get(float(threshold))
         if reference is not None:
@@ -153,13 +166,18 @@ def compute(plan: Plan, results: dict, robustness=None,
         f = math.sqrt(PAPER_K / k)
         t1, t2 = 6e-3 * f * plan.scale, 1.4e-2 * f * plan.scale
         measured = an.front_speed_between_maxima(res, t1, t2)
-        fitted, err = an.front_speed_fit(res)
+        choices = _choices(plan, results, lambda r, w: an.front_speed_fit(r, w)[0], res)
+        fitted = an.front_speed_with_uncertainty(res, choices)
         s["sound_speed"][_k_key(k)] = {"paper": PAPER["sound_speed"][k],
                                        "ours": res.chain.sound_speed, "unit": "m/s"}
         s["front_speed"][_k_key(k)] = {
             "paper": PAPER["front_speed"][k], "ours": measured, "unit": "m/s",
             "method": f"beads between the front maxima at t = {t1:.4g} and {t2:.4g} s",
-            "fitted": fitted, "stderr": err,
+            # the fastest bead is within half a bead of the profile's maximum at each
+            # time, so their distance is known to one bead
+            "resolution": 2.0 * res.chain.radius / (t2 - t1),
+            "line_fit": {**fitted.as_dict(), "ols_stderr": an.front_speed_fit(res)[1],
+                         "window_s": list(an.fronts.default_window(res))},
             "ratio_to_sound_speed": measured / res.chain.sound_speed}
 
     # amplitude and width exponents (section 4.1)
