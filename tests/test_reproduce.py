@@ -48,6 +48,11 @@ def test_reproduce_quick_writes_every_figure_the_summary_and_the_report(tmp_path
         e = summary[key]
         assert e["sys_by_choice"] and e["stat"] > e["ols_stderr"]
         assert all(abs(v - e["ours"]) <= e["sys"] for v in e["sys_by_choice"].values())
+    # so does v_f's, and no choice sits on the collapse search's bounds (c_s +- 3 %)
+    vf = summary["v_f"]
+    assert len(vf["sys_by_choice"]) == 5 and vf["sys"] > 0
+    assert all(abs(v - vf["ours"]) <= vf["sys"] for v in vf["sys_by_choice"].values())
+    assert all(abs(v / vf["sound_speed"] - 1) < 0.029 for v in vf["sys_by_choice"].values())
     # fig2 marks what the text counts, and says why the next peaks are not counted
     peaks = summary["secondary_peaks"]
     counted = [c for c in peaks["checked"] if c["counted"]]

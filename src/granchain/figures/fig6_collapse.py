@@ -16,7 +16,8 @@ def make(results, summary, plan):
                 label=f"$t$ = {t * MS:.3g} ms")
     ax.set_xlabel("$(x_i - v_f\\,t)\\,/\\,t^{1/3}$  [m s$^{-1/3}$]")
     ax.set_ylabel("$v_i\\,t^{\\alpha}$  [m s$^{\\alpha-1}$]")
-    ax.set_title(f"$v_f$ = {vf['ours']:.2f} $\\pm$ {vf['stderr']:.2f} m/s, "
+    ax.set_title(f"$v_f$ = {vf['ours']:.2f} $\\pm$ {vf['stderr']:.2f} $\\pm$ "
+                 f"{vf['sys']:.2f} (sys) m/s, "
                  f"$\\alpha$ = {alpha:g}, $\\beta'$ = 1/3")
     ax.legend(loc="upper left")
     return fig

@@ -65,10 +65,14 @@ def main_table(s: dict) -> str:
                                                   e["sys_by_choice"].items()))]))
     e = s["v_f"]
     rows.append(_row(["v_f (collapse)", _fmt(e["paper"], 6),
-                      f"{e['ours']:.2f} +- {e['stderr']:.2f}", _compare(e["paper"], e["ours"]),
-                      e["unit"], f"alpha = {e['alpha']:g}; joint fit v_f = "
+                      f"{e['ours']:.2f} +- {e['stderr']:.2f} +- {e['sys']:.2f} (sys)",
+                      _compare(e["paper"], e["ours"]),
+                      e["unit"], f"alpha = {e['alpha']:g}, beta' = 1/3; joint fit v_f = "
                       f"{e['joint_fit']['v_f']:.2f}, alpha = {e['joint_fit']['alpha']:.4f}; "
-                      f"centroid speed {e['centroid_speed']:.2f} m/s"]))
+                      f"centroid speed {e['centroid_speed']:.2f} m/s; "
+                      f"{html.escape(e['uncertainty_definition'])}: "
+                      + html.escape("; ".join(f"{name}: {v:.2f}" for name, v in
+                                              e["sys_by_choice"].items()))]))
     for integ, e in s["energy_error"].items():
         rows.append(_row([f"max relative energy error, {integ}, dt = 1e-8 s",
                           html.escape(e["paper_statement"]), _fmt(e["ours"], 3), "-",

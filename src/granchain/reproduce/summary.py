@@ -224,13 +224,29 @@ def compute(plan: Plan, results: dict, robustness=None,
                 "window or its width threshold; we keep our stated definitions.")
 
     # scaling collapse (Fig. 6)
-    col = an.best_collapse(main, plan.collapse_times, alpha=PAPER["alpha"])
-    joint = an.best_collapse(main, plan.collapse_times, alpha=None)
+    times = plan.collapse_times
+    col = an.best_collapse(main, times, alpha=PAPER["alpha"])
+    joint = an.best_collapse(main, times, alpha=None)
+    # the collapse's choices: alpha and beta' (the paper's against ours), its snapshots
+    # (the other runs keep the final one only)
+    in_ms = "{:.3g}-{:.3g} ms".format
+    vf_choices = {
+        f"alpha = ours ({s['alpha']['ours']:.4f})":
+            an.best_collapse(main, times, alpha=s["alpha"]["ours"]).v_f,
+        "alpha fitted with v_f": joint.v_f,
+        f"beta' = ours ({s['beta']['ours']:.4f})":
+            an.best_collapse(main, times, alpha=PAPER["alpha"], beta=s["beta"]["ours"]).v_f,
+        f"snapshots {in_ms(times[0] * 1e3, times[-2] * 1e3)}":
+            an.best_collapse(main, times[:-1], alpha=PAPER["alpha"]).v_f,
+        f"snapshots {in_ms(times[1] * 1e3, times[-1] * 1e3)}":
+            an.best_collapse(main, times[1:], alpha=PAPER["alpha"]).v_f}
     s["v_f"] = {"paper": PAPER["v_f"], "ours": col.v_f, "stderr": col.v_f_uncertainty,
+                "sys": an.systematic(col.v_f, vf_choices), "sys_by_choice": vf_choices,
                 "unit": "m/s", "alpha": col.alpha, "beta_prime": col.beta,
                 "collapse_quality": col.quality,
-                "uncertainty_definition": "half-width of the v_f interval where the collapse "
-                "quality Q stays below 2 Q_min",
+                "uncertainty_definition": "stderr: half-width of the v_f interval where the "
+                "collapse quality Q stays below 2 Q_min; sys: the largest change of v_f "
+                "under the choices in sys_by_choice",
                 "joint_fit": {"v_f": joint.v_f, "alpha": joint.alpha, "quality": joint.quality},
                 "centroid_speed": an.front_speed_fit(main, series="front_centroid")[0],
                 "centroid_drift": an.centroid_drift(main),
@@ -248,9 +264,11 @@ def compute(plan: Plan, results: dict, robustness=None,
         "approaching v as t^(-2/3). The line fit and the collapse's v_f are both averages "
         "over a finite window of a speed that is still approaching its limit; they differ "
         "because they follow different points of a profile that changes shape.")
-    if abs(col.v_f - PAPER["v_f"]) > PAPER_PRECISION["v_f"] + 2 * col.v_f_uncertainty:
-        notes.append(f"v_f: ours {col.v_f:.2f} +- {col.v_f_uncertainty:.2f} m/s differs from "
-                     f"the paper's {PAPER['v_f']} m/s beyond both uncertainties.")
+    if abs(col.v_f - PAPER["v_f"]) > (PAPER_PRECISION["v_f"] + 2 * col.v_f_uncertainty
+                                      + s["v_f"]["sys"]):
+        notes.append(f"v_f: ours {col.v_f:.2f} +- {col.v_f_uncertainty:.2f} +- "
+                     f"{s['v_f']['sys']:.2f} (sys) m/s differs from the paper's "
+                     f"{PAPER['v_f']} m/s beyond both uncertainties.")
 
     # energy conservation at dt = 1e-8 over the main run
     s["energy_error"] = {}
