@@ -69,8 +69,16 @@ def test_a_sweep_reaches_an_entry_of_the_cell(cluster, tmp_path):
     axis = ds.chain_pattern_1_density
     assert list(axis.values) == [950.0, 475.0] and axis.attrs["units"] == "kg m-3"
     for i, point in enumerate(spec.points):
-        assert ds.front_speed.values[i] == run_point(spec.base, point)["front_speed"]
-    assert ds.front_speed.values[1] != ds.front_speed.values[0]  # lighter beads: faster
+        serial = run_point(spec.base, point)
+        assert ds.front_speed.values[i] == serial["front_speed"]
+        assert ds.front_speed_stderr.values[i] == serial["front_speed_stderr"]
+    assert ds.front_speed.values[1] != ds.front_speed.values[0]
+    # at 475 kg m-3 the light bead at the wall rattles faster than the front, so the
+    # fastest bead jumps back to it now and then: its line is no front speed, and the
+    # bootstrap's uncertainty says so (318 m/s there, 7 m/s at 950 kg m-3)
+    err = ds.front_speed_stderr.values
+    assert 0 < err[0] < 0.01 * ds.front_speed.values[0] and err[1] > 10 * err[0]
+    assert ds.front_speed_stderr.attrs["units"] == "m s-1"
     for bad, match in (("pattern[2].density", "has no entry 2"),
                        ("pattern[1].densty", "densty"), ("taper[0].density", "chain.taper")):
         with pytest.raises(ConfigError, match=match):

@@ -62,6 +62,8 @@ SCALARS = {
     "v_f": ("collapse speed v_f (alpha fixed at the fitted value, beta' = 1/3; NaN without "
             "linear sound)", "m s-1"),
     "front_speed": ("speed of the front maximum, line fit over the fit window", "m s-1"),
+    "front_speed_stderr": ("statistical uncertainty of front_speed (block bootstrap)",
+                           "m s-1"),
     "sound_speed": ("c_s = 2R sqrt(k/m)", "m s-1"),
     "max_energy_error": ("largest relative energy error", "1"),
     "wall_time": ("wall time of the run", "s"),
@@ -78,8 +80,9 @@ MAX_AUTO_BATCH = 32
 STATUS_WIDTH, MESSAGE_WIDTH = 24, 400
 PENDING = ""
 #: 2: one chunk per point, and a per-point SHA-256 written after the point's data;
-#: 3: the scalars at t_end (amplitude_end, front_index_end, max_force_end)
-STORE_FORMAT = 3
+#: 3: the scalars at t_end (amplitude_end, front_index_end, max_force_end);
+#: 4: front_speed_stderr
+STORE_FORMAT = 4
 KEEP_OPTIONS = ("series", "snapshots")
 
 
@@ -290,7 +293,8 @@ def run_point(base: dict, overrides: dict, keep: tuple = ()) -> dict:
             out.update(alpha=-a.exponent, beta=w.exponent,
                        alpha_stderr=analysis.uncertainty.exponent_stat(res, "alpha")[0],
                        beta_stderr=analysis.uncertainty.exponent_stat(res, "beta")[0])
-            out["front_speed"] = analysis.front_speed_fit(res)[0]
+            speed = analysis.front_speed_with_uncertainty(res, {})
+            out["front_speed"], out["front_speed_stderr"] = speed.value, speed.stat
             # the collapse is searched about the sound speed: none without linear sound
             # (an unloaded Hertz chain), where v_f stays NaN
             if out["sound_speed"] > 0 and run.snapshots is not None and all(
