@@ -204,3 +204,38 @@ def test_a_sweep_killed_anywhere_resumes_to_the_serial_values(tmp_path):
         for key in EXACT:
             assert ds[key].values[i] == serial[key] or (np.isnan(ds[key].values[i])
                                                         and np.isnan(serial[key])), key
+
+
+def _fake_store(path, **attrs):
+    import zarr
+
+    zarr.open_group(str(path), mode="w").attrs.update(attrs)
+    return path
+
+
+def test_a_store_of_an_older_format_is_refused_in_one_line_or_replaced_by_reproduce(
+        tmp_path):
+    import json
+
+    from granchain.reproduce import _earlier_store
+    from granchain.sweep import STORE_FORMAT
+
+    spec = parse_sweep(SWEEP)
+    points = json.dumps(spec.points)
+    old = _fake_store(tmp_path / "old.zarr", store_format=STORE_FORMAT - 1,
+                      points_json=points)
+    with pytest.raises(ConfigError) as err:  # resuming it: one line, the formats named
+        run_sweep(spec, old, workers=1, resume=True, progress=False, log=lambda m: None)
+    message = str(err.value)
+    assert "\n" not in message and f"store format {STORE_FORMAT - 1}" in message
+    assert "--force" in message and old.exists()  # nothing removed without it
+    # reproduce replaces, in its own folder, only granchain sweep stores it cannot reuse
+    assert _earlier_store(old, spec) == f"an older granchain's (store format {STORE_FORMAT - 1})"
+    other = _fake_store(tmp_path / "other.zarr", store_format=STORE_FORMAT,
+                        points_json=json.dumps(spec.points[:1]))
+    assert _earlier_store(other, spec) == "an earlier plan's"
+    same = _fake_store(tmp_path / "same.zarr", store_format=STORE_FORMAT, points_json=points)
+    assert _earlier_store(same, spec) is None  # this plan's: resumed, not replaced
+    foreign = _fake_store(tmp_path / "foreign.zarr", store_format=STORE_FORMAT - 1)
+    assert _earlier_store(foreign, spec) is None  # not a granchain sweep store
+    assert _earlier_store(tmp_path / "absent.zarr", spec) is None

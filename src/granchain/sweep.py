@@ -589,8 +589,9 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None,
             raise ConfigError(f"'{out}' is not a readable sweep store "
                               f"({type(err).__name__}); pass --force to start again") from None
         if attrs.get("store_format") != STORE_FORMAT:
-            raise ConfigError(f"'{out}' was written by an older granchain (no per-point "
-                              "digests); pass --force to start again")
+            raise ConfigError(f"'{out}' was written by an older granchain (store format "
+                              f"{attrs.get('store_format', 1)}, this one reads "
+                              f"{STORE_FORMAT}); pass --force to start again")
         if attrs.get("points_json") != json.dumps(spec.points):
             raise ConfigError(f"'{out}' holds a different sweep; resume needs the same "
                               "sweep file")

@@ -136,9 +136,10 @@ def _robustness(plan: Plan, out: Path, workers: int, force: bool, log):
     log("robustness sweep (Dask)")
     store = out / "data" / "robustness.zarr"
     spec = robustness_sweep(plan)
-    replace = force or _earlier_plans_store(store, spec)
-    if replace and not force:
-        log("  the robustness sweep in this folder is an earlier plan's: run again")
+    earlier = _earlier_store(store, spec)
+    replace = force or earlier is not None
+    if earlier is not None and not force:
+        log(f"  the robustness sweep in this folder is {earlier}: run again")
     try:
         run_sweep(spec, store, workers=workers, resume=store.exists() and not replace,
                   force=replace, progress=False, log=lambda m: log(f"  {m}"))
@@ -185,21 +186,27 @@ def lyapunov_of(plan: Plan, path: Path):
     return estimate
 
 
-def _earlier_plans_store(store: Path, spec) -> bool:
-    """Whether ``store`` is a granchain sweep store of the current format holding other
-    points: the robustness sweep of an earlier plan, which reproduce made in its own
-    folder and may replace."""
+def _earlier_store(store: Path, spec) -> str | None:
+    """What replaceable sweep ``store`` is, or None: a granchain sweep store that
+    reproduce made in its own folder for an earlier plan (other points) or with an
+    older granchain (an older store format, whose values are not reused)."""
     import json
 
     from ..sweep import STORE_FORMAT
 
     if not store.is_dir():
-        return False
+        return None
     try:
         import zarr
 
         attrs = dict(zarr.open_group(str(store), mode="r").attrs)
     except Exception:
-        return False
-    return (attrs.get("store_format") == STORE_FORMAT and "points_json" in attrs
-            and attrs["points_json"] != json.dumps(spec.points))
+        return None
+    if "points_json" not in attrs:
+        return None  # not a granchain sweep store
+    fmt = attrs.get("store_format")
+    if isinstance(fmt, int) and fmt < STORE_FORMAT:
+        return f"an older granchain's (store format {fmt})"
+    if fmt == STORE_FORMAT and attrs["points_json"] != json.dumps(spec.points):
+        return "an earlier plan's"
+    return None
