@@ -53,6 +53,10 @@ def test_reproduce_quick_writes_every_figure_the_summary_and_the_report(tmp_path
     assert len(vf["sys_by_choice"]) == 5 and vf["sys"] > 0
     assert all(abs(v - vf["ours"]) <= vf["sys"] for v in vf["sys_by_choice"].values())
     assert all(abs(v / vf["sound_speed"] - 1) < 0.029 for v in vf["sys_by_choice"].values())
+    centroid = vf["centroid_line_fit"]  # the paper's centre of mass, as a line fit
+    assert centroid["ours"] == vf["centroid_speed"] and centroid["stat"] > 0
+    assert all(abs(v - centroid["ours"]) <= centroid["sys"]
+               for v in centroid["sys_by_choice"].values())
     # fig2 marks what the text counts, and says why the next peaks are not counted
     peaks = summary["secondary_peaks"]
     counted = [c for c in peaks["checked"] if c["counted"]]

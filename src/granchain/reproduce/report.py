@@ -69,7 +69,9 @@ def main_table(s: dict) -> str:
                       _compare(e["paper"], e["ours"]),
                       e["unit"], f"alpha = {e['alpha']:g}, beta' = 1/3; joint fit v_f = "
                       f"{e['joint_fit']['v_f']:.2f}, alpha = {e['joint_fit']['alpha']:.4f}; "
-                      f"centroid speed {e['centroid_speed']:.2f} m/s; "
+                      f"centroid speed (line fit) {e['centroid_speed']:.2f} +- "
+                      f"{e['centroid_line_fit']['stat']:.2f} (stat) +- "
+                      f"{e['centroid_line_fit']['sys']:.2f} (sys) m/s; "
                       f"{html.escape(e['uncertainty_definition'])}: "
                       + html.escape("; ".join(f"{name}: {v:.2f}" for name, v in
                                               e["sys_by_choice"].items()))]))

@@ -240,6 +240,10 @@ def compute(plan: Plan, results: dict, robustness=None,
             an.best_collapse(main, times[:-1], alpha=PAPER["alpha"]).v_f,
         f"snapshots {in_ms(times[1] * 1e3, times[-1] * 1e3)}":
             an.best_collapse(main, times[1:], alpha=PAPER["alpha"]).v_f}
+    centroid = an.front_speed_with_uncertainty(
+        main, _choices(plan, results,
+                       lambda r, w: an.front_speed_fit(r, w, series="front_centroid")[0]),
+        series="front_centroid")
     s["v_f"] = {"paper": PAPER["v_f"], "ours": col.v_f, "stderr": col.v_f_uncertainty,
                 "sys": an.systematic(col.v_f, vf_choices), "sys_by_choice": vf_choices,
                 "unit": "m/s", "alpha": col.alpha, "beta_prime": col.beta,
@@ -248,13 +252,15 @@ def compute(plan: Plan, results: dict, robustness=None,
                 "collapse quality Q stays below 2 Q_min; sys: the largest change of v_f "
                 "under the choices in sys_by_choice",
                 "joint_fit": {"v_f": joint.v_f, "alpha": joint.alpha, "quality": joint.quality},
-                "centroid_speed": an.front_speed_fit(main, series="front_centroid")[0],
+                "centroid_speed": centroid.value,
+                "centroid_line_fit": centroid.as_dict(),
                 "centroid_drift": an.centroid_drift(main),
                 "sound_speed": chain.sound_speed}
     drift = s["v_f"]["centroid_drift"]
     notes.append(
         f"v_f against the centroid: the paper defines v_f as the speed of the front's centre "
-        f"of mass; a straight line through our centroid gives {drift['line_speed']:.2f} m/s "
+        f"of mass; a straight line through our centroid gives {drift['line_speed']:.2f} "
+        f"+- {centroid.stat:.2f} (stat) +- {centroid.sys:.2f} (sys) m/s "
         f"over [{drift['window_s'][0]:.3g}, {drift['window_s'][1]:.3g}] s, below the "
         f"collapse's v_f = {col.v_f:.2f} m/s. The front is asymmetric and spreads as "
         f"t^(1/3), so its centroid lags by b t^(1/3): fitting x_c = x0 + v t + b t^(1/3) "
