@@ -230,13 +230,26 @@ def front_speed_fit(result, window=None, series: str = "front_index") -> tuple[f
         (the speed [m/s], the regression's standard error of it [m/s]; the latter
         ignores the samples' autocorrelation, see :mod:`granchain.analysis.uncertainty`).
     """
+    fit = linregress(*front_positions(result, window, series))
+    return float(fit.slope), float(fit.stderr)
+
+
+def front_positions(result, window=None, series: str = "front_index"):
+    """The points that :func:`front_speed_fit` fits.
+
+    Args:
+        result: a :class:`~granchain.Result`.
+        window: (t_start, t_end) [s] (None: :func:`default_window`).
+        series: "front_index" or "front_centroid" [beads].
+
+    Returns:
+        (t [s], position 2R x series [m]) inside the window.
+    """
     d = result.data
     lo, hi = window or default_window(result)
     t = d.t.values
     sel = (t >= lo) & (t <= hi)
-    x = d[series].values[sel].astype(np.float64) * 2.0 * result.chain.radius
-    fit = linregress(t[sel], x)
-    return float(fit.slope), float(fit.stderr)
+    return t[sel], d[series].values[sel].astype(np.float64) * 2.0 * result.chain.radius
 
 
 def centroid_drift(result, window=None) -> dict:

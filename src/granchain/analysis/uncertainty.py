@@ -212,13 +212,9 @@ def front_speed_with_uncertainty(result, choices: dict[str, float], window=None,
         :func:`~granchain.analysis.fronts.front_speed_fit`, its block-bootstrap ``stat``
         and the ``sys`` of ``choices``.
     """
-    from .fronts import default_window, front_speed_fit
+    from .fronts import front_positions, front_speed_fit
 
     value = front_speed_fit(result, window, series)[0]
-    lo, hi = window or default_window(result)
-    t = result.data.t.values
-    sel = (t >= lo) & (t <= hi)
-    x = result.data[series].values[sel].astype(np.float64) * 2.0 * result.chain.radius
-    stat, block = block_bootstrap_slope(t[sel], x)
-    return Uncertain(value, stat, systematic(value, choices), dict(choices), block,
-                     int(sel.sum()))
+    t, x = front_positions(result, window, series)
+    stat, block = block_bootstrap_slope(t, x)
+    return Uncertain(value, stat, systematic(value, choices), dict(choices), block, t.size)

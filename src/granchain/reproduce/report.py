@@ -27,6 +27,11 @@ def _compare(paper, ours):
     return "-"
 
 
+def _choices_text(by_choice: dict, spec: str) -> str:
+    """Each analysis choice and its value (format ``spec``), escaped for HTML."""
+    return html.escape("; ".join(f"{name}: {v:{spec}}" for name, v in by_choice.items()))
+
+
 def main_table(s: dict) -> str:
     """The HTML table of the paper's numbers beside ours.
 
@@ -61,8 +66,7 @@ def main_table(s: dict) -> str:
                           f"({e['n_points']} points, bootstrap blocks of "
                           f"{e['bootstrap_block_points']}; least-squares stderr "
                           f"{e['ols_stderr']:.1e} ignores their correlation); sys from: "
-                          + html.escape("; ".join(f"{name}: {v:.4f}" for name, v in
-                                                  e["sys_by_choice"].items()))]))
+                          + _choices_text(e["sys_by_choice"], ".4f")]))
     e = s["v_f"]
     rows.append(_row(["v_f (collapse)", _fmt(e["paper"], 6),
                       f"{e['ours']:.2f} +- {e['stderr']:.2f} +- {e['sys']:.2f} (sys)",
@@ -73,8 +77,7 @@ def main_table(s: dict) -> str:
                       f"{e['centroid_line_fit']['stat']:.2f} (stat) +- "
                       f"{e['centroid_line_fit']['sys']:.2f} (sys) m/s; "
                       f"{html.escape(e['uncertainty_definition'])}: "
-                      + html.escape("; ".join(f"{name}: {v:.2f}" for name, v in
-                                              e["sys_by_choice"].items()))]))
+                      + _choices_text(e["sys_by_choice"], ".2f")]))
     for integ, e in s["energy_error"].items():
         rows.append(_row([f"max relative energy error, {integ}, dt = 1e-8 s",
                           html.escape(e["paper_statement"]), _fmt(e["ours"], 3), "-",
